@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The whole pipeline on a small default that finishes in minutes on a laptop CPU:
+# record expert demos -> train GHCBC (CPU preset) with lerobot-train -> evaluate with lerobot-eval.
+# Sets up its own environment (.venv) first. Override the defaults with environment variables:
+#   TASK=push_button EPISODES=10 STEPS=1500 EVAL_EPISODES=10 OUT=outputs/quickstart bash examples/quickstart.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/bootstrap.sh
+
+TASK="${TASK:-push_button}"
+EPISODES="${EPISODES:-10}"
+STEPS="${STEPS:-1500}"
+EVAL_EPISODES="${EVAL_EPISODES:-10}"
+OUT="${OUT:-outputs/quickstart}"
+export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled
+BIN=.venv/bin
+DATA="$OUT/data_${TASK}"
+RUN="$OUT/train_${TASK}"
+EVAL="$OUT/eval_${TASK}"
+
+t0=$(date +%s)
+if [ ! -f "$DATA/meta/info.json" ]; then
+    "$BIN/lerobot-ghcbc-record" --task "$TASK" --num-episodes "$EPISODES" --root "$DATA" --seed 0
+fi
+
+if [ ! -f "$RUN/checkpoints/last/pretrained_model/model.safetensors" ]; then
+    rm -rf "$RUN"
+    # shellcheck disable=SC2046  # the preset is a list of --policy.* flags
+    "$BIN/lerobot-train" --policy.type=ghcbc $("$BIN/python" -m lerobot_ghcbc.presets cpu) \
+        --dataset.repo_id="local/quickstart_${TASK}" --dataset.root="$DATA" --dataset.video_backend=pyav \
+        --policy.device=cpu --policy.push_to_hub=false --wandb.enable=false \
+        --steps="$STEPS" --save_freq="$STEPS" --batch_size=8 --num_workers=1 --log_freq=100 \
+        --output_dir="$RUN"
+fi
+
+rm -rf "$EVAL"
+"$BIN/lerobot-eval" --policy.path="$RUN/checkpoints/last/pretrained_model" --policy.device=cpu \
+    --env.type=ghcbc_sawyer --env.task="$TASK" --eval.n_episodes="$EVAL_EPISODES" --eval.batch_size=2 \
+    --seed=100000 --output_dir="$EVAL"
+
+"$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" <<'EOF'
+import json, sys, time
+info = json.load(open(sys.argv[1]))["overall"]
+print(f"\n== quickstart done in {(time.time() - float(sys.argv[4])) / 60:.1f} min ==")
+print(f"success rate: {info['pc_success']:.1f}% over {info['n_episodes']} episodes (seeds 100000..)")
+print(f"checkpoint:   {sys.argv[2]}/checkpoints/last/pretrained_model")
+print(f"videos:       {sys.argv[3]}/videos")
+EOF

@@ -1,0 +1,119 @@
+"""Turn `lerobot-eval` outputs into the paper-style results: JSON summary, Markdown table, plots.
+
+Kept free of torch/mujoco so it runs anywhere; used by `examples/reproduce.py collect`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95% Wilson score interval for a binomial proportion, in percent.
+
+    Hand-rolled (three lines) rather than pulling statsmodels into the install for one formula.
+    """
+    if n <= 0:
+        raise ValueError(f"n must be > 0 to compute a confidence interval, got n={n}")
+    p = successes / n
+    denom = 1 + z**2 / n
+    centre = (p + z**2 / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denom
+    return (round(100 * max(0.0, centre - half), 1), round(100 * min(1.0, centre + half), 1))
+
+
+@dataclass(frozen=True)
+class EvalPoint:
+    """One `lerobot-eval` run of one checkpoint."""
+
+    step: int
+    n_episodes: int
+    n_success: int
+    eval_info: Path
+
+    @property
+    def pc_success(self) -> float:
+        return 100.0 * self.n_success / self.n_episodes
+
+
+def read_eval_info(path: Path, step: int) -> EvalPoint:
+    """Parse an `eval_info.json` written by lerobot-eval 0.6 (`overall` block: pc_success, n_episodes)."""
+    overall = json.loads(path.read_text())["overall"]
+    n = int(overall["n_episodes"])
+    return EvalPoint(step=step, n_episodes=n, n_success=round(overall["pc_success"] * n / 100), eval_info=path)
+
+
+def summarise(points: list[EvalPoint], meta: dict) -> dict:
+    """Best and final checkpoint of one training run, with the Wilson interval of each."""
+    if not points:
+        raise ValueError("no evaluated checkpoints to summarise")
+    points = sorted(points, key=lambda p: p.step)
+    final = points[-1]
+    # Ties go to the earlier checkpoint: the paper reports the best of its periodic evaluations.
+    best = max(points, key=lambda p: (p.pc_success, -p.step))
+    return {
+        "best": round(best.pc_success, 1),
+        "best_step": best.step,
+        "final": round(final.pc_success, 1),
+        "ci95_best": list(wilson_interval(best.n_success, best.n_episodes)),
+        "ci95_final": list(wilson_interval(final.n_success, final.n_episodes)),
+        "n_episodes": final.n_episodes,
+        "curve": [[p.step, round(p.pc_success, 1)] for p in points],
+        "eval_info": [str(p.eval_info) for p in points],
+        **meta,
+    }
+
+
+def markdown_table(summary: dict) -> str:
+    """Markdown table in the paper's layout: one row per task and policy/ablation row."""
+    lines = [
+        "| task | policy / row | best % (95% CI) | best step | final % (95% CI) | episodes | steps | batch | demos |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for task, rows in summary.items():
+        for name, r in rows.items():
+            lo, hi = r["ci95_best"]
+            flo, fhi = r["ci95_final"]
+            lines.append(
+                f"| {task} | {name} | {r['best']:.0f} ({lo:.0f}–{hi:.0f}) | {r['best_step']} | "
+                f"{r['final']:.0f} ({flo:.0f}–{fhi:.0f}) | {r['n_episodes']} | {r['train_steps']} | "
+                f"{r['batch_size']} | {r['n_demos']} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
+    """Success rate vs training step, one PNG per task (like the paper's figure)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for task, rows in summary.items():
+        fig, ax = plt.subplots(figsize=(5, 3.2), dpi=120)
+        for name, r in rows.items():
+            steps, rates = zip(*r["curve"], strict=True)
+            ax.plot(steps, rates, marker="o", label=name)
+        ax.set_title(f"{task}: success rate vs training step")
+        ax.set_xlabel("training step")
+        ax.set_ylabel("success (%)")
+        ax.set_ylim(-3, 103)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = out_dir / f"{task}_success_vs_step.png"
+        fig.savefig(path)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary sibling so an interrupted run never leaves a truncated result file."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
