@@ -27,7 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from results_tools import markdown_table, plot_curves, read_eval_info, summarise, write_atomic  # noqa: E402
+from results_tools import markdown_table, plot_curves, read_eval_info, summarise, write_atomic
+
+from lerobot_ghcbc.presets import as_cli_flags
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("sort", "push_button", "basketball")
@@ -45,21 +47,6 @@ ROWS: dict[str, dict[str, str]] = {
     "ghcbc": {"pose_input": "gcbc", "latent": "hcbc_actions_images"},
 }
 POLICIES = ("ghcbc", "act", *[r for r in ROWS if r != "ghcbc"])
-
-
-def cpu_preset_flags() -> list[str]:
-    """GHCBC's CPU preset as `--policy.*` flags (single source: GHCBCConfig.cpu_preset())."""
-    from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
-
-    return [f"--policy.{k}={v}" for k, v in GHCBCConfig.cpu_preset_overrides().items()]
-
-
-def act_matched_flags() -> list[str]:
-    """LeRobot ACT sized like the CPU preset: same backbone, width, depth, chunk and ensembling,
-    so the comparison isolates GHCBC's constraints rather than model size."""
-    from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
-
-    return [f"--policy.{k}={v}" for k, v in GHCBCConfig.matching_act_overrides().items()]
 
 
 @dataclass
@@ -85,7 +72,12 @@ def run(cmd: list[str], dry_run: bool, log: Path | None = None) -> None:
     print("+", shlex.join(cmd), flush=True)
     if dry_run:
         return
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "HF_HUB_OFFLINE": "1", "WANDB_MODE": "disabled"}
+    env = {
+        **os.environ,
+        "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+        "HF_HUB_OFFLINE": "1",
+        "WANDB_MODE": "disabled",
+    }
     if log is None:
         subprocess.run(cmd, check=True, env=env)
         return
@@ -121,25 +113,52 @@ def stage_record(a: Args) -> None:
             if (root / "meta" / "info.json").exists():
                 print(f"[record] {root} exists, skipping")
                 continue
-            cmd = [bin_("lerobot-ghcbc-record"), "--task", task, "--action-space", space, "--num-episodes",
-                   str(a.num_episodes), "--root", str(root), "--seed", str(DEMO_SEED)]
+            cmd = [
+                bin_("lerobot-ghcbc-record"),
+                "--task",
+                task,
+                "--action-space",
+                space,
+                "--num-episodes",
+                str(a.num_episodes),
+                "--root",
+                str(root),
+                "--seed",
+                str(DEMO_SEED),
+            ]
             run(cmd, a.dry_run)
 
 
 def train_command(a: Args, task: str, pol: str) -> list[str]:
     out = a.runs_dir / task / pol
-    common = [f"--output_dir={out}", f"--steps={a.steps}", f"--batch_size={a.batch_size}",
-              f"--save_freq={a.save_freq}", f"--num_workers={a.num_workers}", "--log_freq=50",
-              "--policy.device=cpu", "--policy.push_to_hub=false", "--dataset.video_backend=pyav",
-              "--wandb.enable=false", "--seed=1000", f"--job_name={task}_{pol}"]
+    common = [
+        f"--output_dir={out}",
+        f"--steps={a.steps}",
+        f"--batch_size={a.batch_size}",
+        f"--save_freq={a.save_freq}",
+        f"--num_workers={a.num_workers}",
+        "--log_freq=50",
+        "--policy.device=cpu",
+        "--policy.push_to_hub=false",
+        "--dataset.video_backend=pyav",
+        "--wandb.enable=false",
+        "--seed=1000",
+        f"--job_name={task}_{pol}",
+    ]
     if pol == "act":
         root = dataset_root(a, task, "joint")
-        flags = ["--policy.type=act", *(act_matched_flags() if a.preset == "cpu" else [])]
+        flags = ["--policy.type=act", *as_cli_flags("act_cpu" if a.preset == "cpu" else "act_paper")]
     else:
         root = dataset_root(a, task, "ee_pose")
-        flags = ["--policy.type=ghcbc", *(cpu_preset_flags() if a.preset == "cpu" else [])]
+        flags = ["--policy.type=ghcbc", *as_cli_flags(a.preset)]
         flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
-    return [bin_("lerobot-train"), f"--dataset.repo_id=local/{root.name}", f"--dataset.root={root}", *flags, *common]
+    return [
+        bin_("lerobot-train"),
+        f"--dataset.repo_id=local/{root.name}",
+        f"--dataset.root={root}",
+        *flags,
+        *common,
+    ]
 
 
 def last_step(run_dir: Path) -> int | None:
@@ -182,10 +201,18 @@ def stage_evaluate(a: Args) -> None:
             tmp = out.with_name(out.name + ".partial")
             if tmp.exists() and not a.dry_run:
                 shutil.rmtree(tmp)
-            cmd = [bin_("lerobot-eval"), f"--policy.path={model}", "--env.type=ghcbc_sawyer", f"--env.task={task}",
-                   f"--env.action_space={space}", f"--eval.n_episodes={a.eval_episodes}",
-                   f"--eval.batch_size={a.eval_batch_size}", f"--seed={EVAL_SEED}", f"--output_dir={tmp}",
-                   "--policy.device=cpu"]
+            cmd = [
+                bin_("lerobot-eval"),
+                f"--policy.path={model}",
+                "--env.type=ghcbc_sawyer",
+                f"--env.task={task}",
+                f"--env.action_space={space}",
+                f"--eval.n_episodes={a.eval_episodes}",
+                f"--eval.batch_size={a.eval_batch_size}",
+                f"--seed={EVAL_SEED}",
+                f"--output_dir={tmp}",
+                "--policy.device=cpu",
+            ]
             run(cmd, a.dry_run, log=run_dir / "eval" / f"{step:06d}.log")
             if not a.dry_run:
                 tmp.rename(out)  # only complete evaluations count
@@ -195,12 +222,18 @@ def stage_collect(a: Args) -> None:
     summary: dict = {}
     for task, pol in pairs(a):
         run_dir = a.runs_dir / task / pol
-        points = [read_eval_info(p, int(p.parent.name)) for p in sorted((run_dir / "eval").glob("*/eval_info.json"))]
+        points = [
+            read_eval_info(p, int(p.parent.name)) for p in sorted((run_dir / "eval").glob("*/eval_info.json"))
+        ]
         if not points:
             print(f"[collect] no evaluations for {task}/{pol}")
             continue
         root = dataset_root(a, task, "joint" if pol == "act" else "ee_pose")
-        info = json.loads((root / "meta" / "info.json").read_text()) if (root / "meta" / "info.json").exists() else {}
+        info = (
+            json.loads((root / "meta" / "info.json").read_text())
+            if (root / "meta" / "info.json").exists()
+            else {}
+        )
         cfg_path = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
         train_cfg = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
         meta = {
@@ -237,8 +270,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--eval-episodes", type=int, default=50)
     p.add_argument("--eval-batch-size", type=int, default=2)
     p.add_argument("--num-workers", type=int, default=1)
-    p.add_argument("--preset", choices=["cpu", "paper"], default="cpu",
-                   help="cpu: small backbone/dims for this 2-core machine (ACT matched); paper: Table 3")
+    p.add_argument(
+        "--preset",
+        choices=["cpu", "paper"],
+        default="cpu",
+        help="cpu: small backbone/dims for this 2-core machine (ACT matched); paper: Table 3",
+    )
     p.add_argument("--data-dir", type=Path, default=REPO / "data")
     p.add_argument("--runs-dir", type=Path, default=REPO / "outputs" / "reproduce")
     p.add_argument("--results-dir", type=Path, default=REPO / "results")
@@ -254,7 +291,9 @@ def main(argv: list[str] | None = None) -> None:
     a = parse_args(argv)
     stages = ["record", "train", "evaluate", "collect"] if a.stage == "all" else [a.stage]
     for s in stages:
-        {"record": stage_record, "train": stage_train, "evaluate": stage_evaluate, "collect": stage_collect}[s](a)
+        {"record": stage_record, "train": stage_train, "evaluate": stage_evaluate, "collect": stage_collect}[
+            s
+        ](a)
 
 
 if __name__ == "__main__":

@@ -43,7 +43,9 @@ def read_eval_info(path: Path, step: int) -> EvalPoint:
     """Parse an `eval_info.json` written by lerobot-eval 0.6 (`overall` block: pc_success, n_episodes)."""
     overall = json.loads(path.read_text())["overall"]
     n = int(overall["n_episodes"])
-    return EvalPoint(step=step, n_episodes=n, n_success=round(overall["pc_success"] * n / 100), eval_info=path)
+    return EvalPoint(
+        step=step, n_episodes=n, n_success=round(overall["pc_success"] * n / 100), eval_info=path
+    )
 
 
 def summarise(points: list[EvalPoint], meta: dict) -> dict:

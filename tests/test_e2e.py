@@ -1,0 +1,131 @@
+"""End-to-end, as a user runs it: record demos with the recorder CLI, train with `lerobot-train`,
+evaluate with `lerobot-eval` on the Sawyer env, all as subprocesses; plus kill-and-resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from lerobot_ghcbc.presets import as_cli_flags
+
+BIN = Path(sys.executable).parent
+ENV = {**os.environ, "MUJOCO_GL": "egl", "HF_HUB_OFFLINE": "1", "WANDB_MODE": "disabled"}
+TASK = "push_button"  # the shortest episodes
+
+
+def _cli(name: str, *args: str, timeout: int = 600) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(BIN / name), *args], capture_output=True, text=True, env=ENV, timeout=timeout)
+    assert proc.returncode == 0, f"{name} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-8000:]}"
+    return proc
+
+
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("e2e") / "demos"
+    _cli("lerobot-ghcbc-record", "--task", TASK, "--num-episodes", "2", "--root", str(root), "--seed", "0")
+    return root
+
+
+def _train_args(demos: Path, out: Path, steps: int, save_freq: int) -> list[str]:
+    return [
+        "--policy.type=ghcbc", *as_cli_flags("tiny"),
+        "--dataset.repo_id=local/e2e", f"--dataset.root={demos}", "--dataset.video_backend=pyav",
+        "--policy.device=cpu", "--policy.push_to_hub=false", "--wandb.enable=false",
+        f"--steps={steps}", f"--save_freq={save_freq}", "--batch_size=2", "--num_workers=0",
+        "--log_freq=1", f"--output_dir={out}",
+    ]  # fmt: skip
+
+
+def _eval(policy_dir: Path, out: Path, action_space: str) -> dict:
+    _cli(
+        "lerobot-eval", f"--policy.path={policy_dir}", "--policy.device=cpu", "--env.type=ghcbc_sawyer",
+        f"--env.task={TASK}", f"--env.action_space={action_space}", "--eval.n_episodes=2",
+        "--eval.batch_size=2", "--seed=100000", f"--output_dir={out}",
+    )  # fmt: skip
+    info = json.loads((out / "eval_info.json").read_text())
+    assert list((out / "videos").rglob("*.mp4")), "lerobot-eval wrote no video"
+    return info["overall"]
+
+
+def test_train_then_eval_ghcbc(demos: Path, tmp_path: Path) -> None:
+    out = tmp_path / "train"
+    _cli("lerobot-train", *_train_args(demos, out, steps=3, save_freq=3))
+    model = out / "checkpoints" / "last" / "pretrained_model"
+    config = json.loads((model / "config.json").read_text())
+    assert config["type"] == "ghcbc"
+    for name in (
+        "model.safetensors",
+        "train_config.json",
+        "policy_preprocessor.json",
+        "policy_postprocessor.json",
+    ):
+        assert (model / name).exists(), name
+    overall = _eval(model, tmp_path / "eval", "ee_pose")
+    assert overall["n_episodes"] == 2
+    assert 0.0 <= overall["pc_success"] <= 100.0
+
+
+def test_random_act_checkpoint_evaluates_in_joint_space(tmp_path: Path) -> None:
+    """Issue 2: an untrained ACT saved from its random initialisation runs through lerobot-eval."""
+    from lerobot.envs.utils import env_to_policy_features
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.act.modeling_act import ACTPolicy
+    from lerobot.policies.factory import make_pre_post_processors
+    from lerobot_ghcbc.envs.configuration_sawyer import SawyerEnvConfig
+
+    env_cfg = SawyerEnvConfig(task=TASK, action_space="joint")
+    feats = env_to_policy_features(env_cfg)
+    cfg = ACTConfig(
+        device="cpu", pretrained_backbone_weights=None, dim_model=64, dim_feedforward=128, n_encoder_layers=1,
+        n_decoder_layers=1, chunk_size=10, n_action_steps=10, push_to_hub=False,
+        output_features={k: f for k, f in feats.items() if k == "action"},
+        input_features={k: f for k, f in feats.items() if k != "action"},
+    )  # fmt: skip
+    policy = ACTPolicy(cfg)
+    model = tmp_path / "act_random"
+    policy.save_pretrained(model)
+    pre, post = make_pre_post_processors(cfg, dataset_stats=None)
+    pre.save_pretrained(model)
+    post.save_pretrained(model)
+    overall = _eval(model, tmp_path / "eval", "joint")
+    assert overall["n_episodes"] == 2
+
+
+def _training_step(run: Path) -> int:
+    state = run / "checkpoints" / "last" / "training_state" / "training_step.json"
+    return json.loads(state.read_text())["step"]
+
+
+def test_killed_training_resumes(demos: Path, tmp_path: Path) -> None:
+    """Issue 5: kill -9 mid-run, then `--resume=true` continues the step count from the checkpoint."""
+    out = tmp_path / "train"
+    log = (tmp_path / "first.log").open("w")
+    proc = subprocess.Popen([str(BIN / "lerobot-train"), *_train_args(demos, out, steps=10_000, save_freq=2)],
+                            stdout=log, stderr=subprocess.STDOUT, env=ENV, start_new_session=True)  # fmt: skip
+    try:
+        deadline = time.time() + 400
+        while not (out / "checkpoints" / "000004" / "training_state" / "training_step.json").exists():
+            assert proc.poll() is None, (tmp_path / "first.log").read_text()[-4000:]
+            assert time.time() < deadline, "no checkpoint within the time limit"
+            time.sleep(0.5)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    killed_at = _training_step(out)
+    assert killed_at >= 4
+    cfg = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    resumed = _cli("lerobot-train", f"--config_path={cfg}", "--resume=true", f"--steps={killed_at + 2}")
+    assert _training_step(out) == killed_at + 2
+    text = resumed.stdout + resumed.stderr
+    assert f"step:{killed_at + 1}" in text.replace(" ", "") or f"step:{killed_at + 2}" in text.replace(
+        " ", ""
+    ), text[-3000:]
