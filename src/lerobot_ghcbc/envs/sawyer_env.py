@@ -1,0 +1,217 @@
+"""The Sawyer world as a gymnasium env: wrist-camera observations, joint or end-effector actions.
+
+Control at 20 Hz (the authors' DT = 0.05 s): each step sets position-servo targets and advances
+25 physics steps of 2 ms. See docs/env.md for the spaces, clipping rules and privileged state.
+"""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from lerobot_ghcbc.constants import ACTION_SPACES, TASKS, WRIST_CAMERA
+from lerobot_ghcbc.envs.ik import ARM_JOINTS, TCP_SITE, SawyerIK
+from lerobot_ghcbc.envs.tasks.base import Task, wxyz_to_xyzw
+from lerobot_ghcbc.envs.tasks.basketball import BasketballTask
+from lerobot_ghcbc.envs.tasks.push_button import PushButtonTask
+from lerobot_ghcbc.envs.tasks.sort import SortTask
+
+TASK_CLASSES: dict[str, type[Task]] = {t.name: t for t in (SortTask, PushButtonTask, BasketballTask)}
+STEP_LIMITS: dict[str, int] = {name: cls.step_limit for name, cls in TASK_CLASSES.items()}
+LIGHTINGS = ("default", "shadows")
+CONTROL_DT = 0.05  # s, 20 Hz
+HOME_Q = np.deg2rad([0.0, -60.0, 0.0, 60.0, 0.0, 90.0, 0.0])  # paper's initial posture
+FINGER_STROKE = 0.045  # m per finger; gripper command 1 -> both fingers at the full stroke
+WRIST_SHAPE = (120, 160)  # (height, width)
+RENDER_SHAPE = (240, 320)
+# EE action bounds (m, robot base frame): the table's reachable workspace with margin.
+EE_LOW = np.array([0.1, -0.7, -0.05])
+EE_HIGH = np.array([1.1, 0.8, 0.9])
+
+
+class SawyerEnv(gym.Env):
+    """Sawyer with a parallel gripper and a wrist camera on one of the paper's tasks.
+
+    Args:
+        task: one of ``lerobot_ghcbc.constants.TASKS``.
+        action_space: ``"joint"`` (7 absolute joint targets, rad, + gripper command in [0, 1]) or
+            ``"ee_pose"`` (TCP xyz, m, + quaternion x y z w + gripper command), converted by mink IK.
+        lighting: ``"default"`` (one light, no shadows, fast) or ``"shadows"`` (three shadow-casting
+            lights, as in the paper).
+        render_mode: only ``"rgb_array"``: ``render()`` returns the external view (240 x 320).
+        max_episode_steps: truncation limit; defaults to ``STEP_LIMITS[task]``.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
+
+    def __init__(
+        self,
+        task: str = "sort",
+        action_space: str = "ee_pose",
+        lighting: str = "default",
+        render_mode: str | None = "rgb_array",
+        max_episode_steps: int | None = None,
+    ) -> None:
+        if task not in TASK_CLASSES:
+            raise ValueError(f"Unknown task {task!r}; valid choices: {list(TASKS)}")
+        if action_space not in ACTION_SPACES:
+            raise ValueError(f"Unknown action_space {action_space!r}; valid choices: {list(ACTION_SPACES)}")
+        if lighting not in LIGHTINGS:
+            raise ValueError(f"Unknown lighting {lighting!r}; valid choices: {list(LIGHTINGS)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"Unknown render_mode {render_mode!r}; valid choices: ['rgb_array', None]")
+        self.task = task
+        self.action_space_name = action_space
+        self.lighting = lighting
+        self.render_mode = render_mode
+        self.control_dt = CONTROL_DT
+        self._max_episode_steps = int(max_episode_steps or STEP_LIMITS[task])
+
+        path = files("lerobot_ghcbc.sawyer_mjcf") / TASK_CLASSES[task].xml
+        self.model = mujoco.MjModel.from_xml_path(str(path))
+        self.data = mujoco.MjData(self.model)
+        self._n_substeps = round(CONTROL_DT / self.model.opt.timestep)
+        self._apply_lighting()
+        self._task = TASK_CLASSES[task](self.model)
+        self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS])
+        self._finger_qpos = np.array([self.model.joint(f).qposadr[0] for f in ("left_finger", "right_finger")])
+        self._home_key = self.model.key("home").id
+        self._ik = SawyerIK(HOME_Q) if action_space == "ee_pose" else None
+        self._wrist_renderer: mujoco.Renderer | None = None  # created on first render (worker-safe)
+        self._external_renderer: mujoco.Renderer | None = None
+
+        jnt_range = np.array([self.model.joint(j).range for j in ARM_JOINTS])
+        self._joint_low = np.r_[jnt_range[:, 0], 0.0].astype(np.float32)
+        self._joint_high = np.r_[jnt_range[:, 1], 1.0].astype(np.float32)
+        if action_space == "joint":
+            low, high = self._joint_low, self._joint_high
+        else:
+            low = np.r_[EE_LOW, -np.ones(4), 0.0].astype(np.float32)
+            high = np.r_[EE_HIGH, np.ones(4), 1.0].astype(np.float32)
+        self.action_space = spaces.Box(low, high, dtype=np.float32)
+        pose_low = np.r_[np.full(3, -np.inf), -np.ones(4), 0.0].astype(np.float32)
+        pose_high = np.r_[np.full(3, np.inf), np.ones(4), 1.0].astype(np.float32)
+        self.observation_space = spaces.Dict(
+            {
+                "pixels": spaces.Dict(
+                    {WRIST_CAMERA: spaces.Box(0, 255, (*WRIST_SHAPE, 3), dtype=np.uint8)}
+                ),
+                "agent_pos": spaces.Box(
+                    np.r_[jnt_range[:, 0], 0.0].astype(np.float32),
+                    np.r_[jnt_range[:, 1], 1.0].astype(np.float32),
+                    dtype=np.float32,
+                ),
+                "ee_pose": spaces.Box(pose_low, pose_high, dtype=np.float32),
+            }
+        )
+        self.task_description = ""
+        self._steps = 0
+
+    # -- gymnasium API ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        super().reset(seed=seed)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self._home_key)
+        self._task.reset(self.data, self.np_random)
+        mujoco.mj_forward(self.model, self.data)
+        self.task_description = self._task.description
+        self._steps = 0
+        joint_action = np.r_[HOME_Q, 0.0].astype(np.float32)
+        return self._observation(), self._info(joint_action, 0.0, 0.0, False)
+
+    def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
+        action = self._validate(action)
+        pos_err = rot_err = 0.0
+        if self._ik is None:
+            joint_action = action
+        else:
+            quat_xyzw = action[3:7].astype(np.float64)
+            q, pos_err, rot_err = self._ik.solve(
+                self.data.qpos[self._arm_qpos], action[:3], np.r_[quat_xyzw[3], quat_xyzw[:3]] / np.linalg.norm(quat_xyzw)
+            )
+            joint_action = np.r_[q, action[7]].astype(np.float32)
+        # Both action spaces end here, in float32, so a joint-space replay of info["joint_action"]
+        # applies bit-identical servo targets.
+        joint_action = np.clip(joint_action, self._joint_low, self._joint_high)
+        self.data.ctrl[:7] = joint_action[:7]
+        self.data.ctrl[7:9] = float(joint_action[7]) * FINGER_STROKE
+        mujoco.mj_step(self.model, self.data, nstep=self._n_substeps)
+        self._steps += 1
+        success = self._task.is_success(self.data)
+        truncated = self._steps >= self._max_episode_steps and not success
+        info = self._info(joint_action, pos_err, rot_err, success)
+        return self._observation(), float(success), success, truncated, info
+
+    def render(self) -> np.ndarray:
+        """External view (240 x 320 x 3, uint8) for videos."""
+        if self._external_renderer is None:
+            self._external_renderer = mujoco.Renderer(self.model, *RENDER_SHAPE)
+        self._external_renderer.update_scene(self.data, camera="external")
+        return self._external_renderer.render()
+
+    def close(self) -> None:
+        for renderer in (self._wrist_renderer, self._external_renderer):
+            if renderer is not None:
+                renderer.close()
+        self._wrist_renderer = self._external_renderer = None
+
+    # -- for scripted experts --------------------------------------------------------------------
+    def privileged_state(self) -> dict[str, np.ndarray]:
+        """Simulator-only object poses (robot base frame, quats x y z w); keys in docs/env.md."""
+        return {k: np.asarray(v, dtype=np.float64) for k, v in self._task.privileged_state(self.data).items()}
+
+    def ee_pose(self) -> np.ndarray:
+        """TCP xyz + quat (x y z w, w >= 0), float64 (7,)."""
+        site = self.data.site(TCP_SITE)
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, site.xmat)
+        return np.r_[site.xpos, wxyz_to_xyzw(quat)]
+
+    def gripper_state(self) -> float:
+        """Mean finger closure in [0, 1] (0 open, 1 fully closed; ~0.56 on a 40 mm cube)."""
+        return float(np.clip(self.data.qpos[self._finger_qpos].mean() / FINGER_STROKE, 0.0, 1.0))
+
+    # -- internals -------------------------------------------------------------------------------
+    def _validate(self, action: np.ndarray) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (8,):
+            raise ValueError(f"action must have shape (8,) for action_space={self.action_space_name!r}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action of shape (8,) contains NaN or inf: {a}")
+        if self._ik is not None:
+            norm = np.linalg.norm(a[3:7])
+            if norm < 1e-6:
+                raise ValueError(
+                    "ee_pose action quaternion (x, y, z, w) at indices 3:7 has zero norm; give a unit quaternion"
+                )
+            a[3:7] /= norm  # normalise before clipping: unit-quaternion components are already in [-1, 1]
+        return np.clip(a.astype(np.float32), self.action_space.low, self.action_space.high)
+
+    def _apply_lighting(self) -> None:
+        shadows = self.lighting == "shadows"
+        self.model.light("main").active = not shadows
+        for i in range(3):
+            self.model.light(f"shadow_{i}").active = shadows
+
+    def _observation(self) -> dict[str, Any]:
+        if self._wrist_renderer is None:
+            self._wrist_renderer = mujoco.Renderer(self.model, *WRIST_SHAPE)
+        self._wrist_renderer.update_scene(self.data, camera=WRIST_CAMERA)
+        gripper = self.gripper_state()
+        return {
+            "pixels": {WRIST_CAMERA: self._wrist_renderer.render()},
+            "agent_pos": np.r_[self.data.qpos[self._arm_qpos], gripper].astype(np.float32),
+            "ee_pose": np.r_[self.ee_pose(), gripper].astype(np.float32),
+        }
+
+    def _info(self, joint_action: np.ndarray, pos_err: float, rot_err: float, success: bool) -> dict[str, Any]:
+        return {
+            "is_success": bool(success),
+            "joint_action": np.asarray(joint_action, dtype=np.float32),
+            "ik_position_error": float(pos_err),
+            "ik_rotation_error": float(rot_err),
+        }

@@ -1,0 +1,46 @@
+"""Basketball: pick up the ball and drop it through the hoop (RLBench's basketball_in_hoop)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from lerobot_ghcbc.envs.tasks.base import Task, wxyz_to_xyzw, yaw_quat_wxyz
+
+BALL_RADIUS = 0.0225  # m (45 mm ball)
+BALL_AREA_CENTRE = np.array([0.55, -0.05])
+BALL_AREA = 0.2  # m, square side
+HOOP_BASE = np.array([0.78, 0.24, 0.0])
+HOOP_YAW_RANGE = np.pi / 4  # paper: base rotation randomised +-pi/4
+RIM_RADIUS = 0.06  # m, centre line of the rim tube
+SUCCESS_DEPTH = 0.10  # m: success volume = cylinder of RIM_RADIUS from the rim plane down this far
+
+
+class BasketballTask(Task):
+    name = "basketball"
+    xml = "basketball.xml"
+    step_limit = 160
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
+        xy = BALL_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * BALL_AREA
+        self.set_free_pose(data, "ball", np.r_[xy, BALL_RADIUS], np.array([1.0, 0, 0, 0]))
+        self.set_mocap_pose(data, "hoop_base", HOOP_BASE, yaw_quat_wxyz(rng.uniform(-1, 1) * HOOP_YAW_RANGE))
+        self.description = "put the ball in the hoop"
+
+    def ball_in_hoop(self, data: mujoco.MjData) -> bool:
+        rim = data.body("hoop_rim")
+        local = rim.xmat.reshape(3, 3).T @ (data.body("ball").xpos - rim.xpos)
+        return bool(np.hypot(local[0], local[1]) < RIM_RADIUS and -SUCCESS_DEPTH < local[2] < 0.0)
+
+    def is_success(self, data: mujoco.MjData) -> bool:
+        return self.ball_in_hoop(data)
+
+    def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        rim = data.body("hoop_rim")
+        return {
+            "ball_pos": data.body("ball").xpos.copy(),
+            "ball_radius": np.array([BALL_RADIUS]),
+            "hoop_rim_pos": rim.xpos.copy(),
+            "hoop_rim_quat": wxyz_to_xyzw(rim.xquat),
+            "hoop_rim_radius": np.array([RIM_RADIUS]),
+        }

@@ -1,0 +1,43 @@
+"""Button pushing: press a randomly placed button; success when its cap travels > 3 mm (RLBench)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from lerobot_ghcbc.envs.tasks.base import COLOURS, Task, wxyz_to_xyzw, yaw_quat_wxyz
+
+AREA_CENTRE = np.array([0.62, 0.12])
+AREA = 0.25  # m, square side for the button's position
+SUCCESS_DEPTH = 0.003  # m (RLBench: button joint moves > 3 mm)
+CAP_RADIUS = 0.025
+
+
+class PushButtonTask(Task):
+    name = "push_button"
+    xml = "push_button.xml"
+    step_limit = 80
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
+        xy = AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * AREA
+        self.set_mocap_pose(data, "button_base", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
+        colour = list(COLOURS)[int(rng.integers(len(COLOURS)))]
+        self.model.geom("button_cap").rgba = COLOURS[colour]
+        self.description = f"push the {colour} button"
+
+    def press_depth(self, data: mujoco.MjData) -> float:
+        return float(data.joint("button").qpos[0])
+
+    def is_success(self, data: mujoco.MjData) -> bool:
+        return self.press_depth(data) > SUCCESS_DEPTH
+
+    def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        cap = data.body("button_cap")
+        top = cap.xpos + cap.xmat.reshape(3, 3)[:, 2] * 0.02  # centre of the cap's top face
+        return {
+            "button_pos": top,
+            "button_quat": wxyz_to_xyzw(data.body("button_base").xquat),
+            "button_radius": np.array([CAP_RADIUS]),
+            "press_depth": np.array([self.press_depth(data)]),
+            "success_depth": np.array([SUCCESS_DEPTH]),
+        }

@@ -1,0 +1,90 @@
+"""Block sorting: pick the target block off the tray and place it into the target box (paper Table 1)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from lerobot_ghcbc.envs.tasks.base import COLOURS, Task, wxyz_to_xyzw, yaw_quat_wxyz
+
+BLOCK_SIZE = 0.04  # m, cube edge
+BLOCK_AREA_CENTRE = np.array([0.55, -0.08])  # m, also the tray centre
+BLOCK_AREA = 0.25  # m, square side (paper: 250 x 250 mm)
+MIN_BLOCK_GAP = 0.01  # m between block bounding circles (paper: >= 10 mm apart)
+BOX_AREA_CENTRE = np.array([0.60, 0.28])
+BOX_AREA = 0.35  # m, square side for box centres (paper: 350 x 350 mm)
+# Paper: boxes 50 x 125 x 200 mm, read as height 50, width 125, length 200 (see sawyer_mjcf/README.md).
+BOX_LENGTH, BOX_WIDTH, BOX_HEIGHT, BOX_WALL = 0.2, 0.125, 0.05, 0.005
+TRAY_HALF = 0.145
+_BOX_RADIUS = float(np.hypot(BOX_LENGTH, BOX_WIDTH) / 2)  # bounding circle, for non-collision
+_BLOCK_RADIUS = float(BLOCK_SIZE / np.sqrt(2))
+
+
+class SortTask(Task):
+    name = "sort"
+    xml = "sort.xml"
+    step_limit = 200
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
+        colours = list(COLOURS)
+        block_colours = rng.choice(len(colours), size=3, replace=False)
+        box_colours = rng.choice(len(colours), size=2, replace=False)
+        self.target_block = int(rng.integers(3))
+        self.target_box = int(rng.integers(2))
+        self.set_mocap_pose(data, "tray", np.r_[BLOCK_AREA_CENTRE, 0.0], yaw_quat_wxyz(0.0))
+
+        blocks: list[np.ndarray] = []
+        while len(blocks) < 3:  # rejection sampling: a few tries at most for 3 blocks in 250 mm
+            xy = BLOCK_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * (BLOCK_AREA - BLOCK_SIZE)
+            if all(np.linalg.norm(xy - b) >= 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP for b in blocks):
+                blocks.append(xy)
+        for i, xy in enumerate(blocks):
+            z = 0.004 + BLOCK_SIZE / 2  # resting on the tray plate
+            self.set_free_pose(data, f"block_{i}", np.r_[xy, z], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
+            self.model.geom(f"block_{i}").rgba = COLOURS[colours[block_colours[i]]]
+
+        boxes: list[np.ndarray] = []
+        while len(boxes) < 2:
+            xy = BOX_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * BOX_AREA
+            clear_of_tray = np.linalg.norm(np.maximum(np.abs(xy - BLOCK_AREA_CENTRE) - TRAY_HALF, 0.0))
+            if clear_of_tray >= _BOX_RADIUS + 0.01 and all(
+                np.linalg.norm(xy - b) >= 2 * _BOX_RADIUS + 0.01 for b in boxes
+            ):
+                boxes.append(xy)
+        for i, xy in enumerate(boxes):
+            self.set_mocap_pose(data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2)))
+            rgba = COLOURS[colours[box_colours[i]]]
+            for part in ("floor", "wall_px", "wall_nx", "wall_py", "wall_ny"):
+                self.model.geom(f"box_{i}_{part}").rgba = rgba
+        self.block_colour = colours[block_colours[self.target_block]]
+        self.box_colour = colours[box_colours[self.target_box]]
+        self.description = f"put the {self.block_colour} block in the {self.box_colour} box"
+
+    def block_in_box(self, data: mujoco.MjData, block: int, box: int) -> bool:
+        """Block centre inside the box's inner volume, below the rim."""
+        box_body = data.body(f"box_{box}")
+        local = box_body.xmat.reshape(3, 3).T @ (data.body(f"block_{block}").xpos - box_body.xpos)
+        return bool(
+            abs(local[0]) < BOX_LENGTH / 2 - BOX_WALL
+            and abs(local[1]) < BOX_WIDTH / 2 - BOX_WALL
+            and 0.0 < local[2] < BOX_HEIGHT
+        )
+
+    def is_success(self, data: mujoco.MjData) -> bool:
+        return self.block_in_box(data, self.target_block, self.target_box)
+
+    def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
+        block = data.body(f"block_{self.target_block}")
+        box = data.body(f"box_{self.target_box}")
+        return {
+            "target_block_pos": block.xpos.copy(),
+            "target_block_quat": wxyz_to_xyzw(block.xquat),
+            "target_block_size": np.full(3, BLOCK_SIZE),
+            "target_box_pos": box.xpos.copy(),  # centre of the box's footprint on the table
+            "target_box_quat": wxyz_to_xyzw(box.xquat),
+            # inner opening (length along box x, width along box y) and wall height
+            "target_box_opening": np.array([BOX_LENGTH - 2 * BOX_WALL, BOX_WIDTH - 2 * BOX_WALL]),
+            "target_box_height": np.array([BOX_HEIGHT]),
+            "block_positions": np.stack([data.body(f"block_{i}").xpos.copy() for i in range(3)]),
+            "target_block_index": np.array([self.target_block]),
+        }
