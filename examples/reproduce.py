@@ -150,7 +150,7 @@ def train_command(a: Args, task: str, pol: str) -> list[str]:
         flags = ["--policy.type=act", *as_cli_flags("act_cpu" if a.preset == "cpu" else "act_paper")]
     else:
         root = dataset_root(a, task, "ee_pose")
-        flags = ["--policy.type=ghcbc", *as_cli_flags(a.preset)]
+        flags = ["--policy.type=ghcbc", *as_cli_flags("cpu_resnet18" if a.preset == "cpu" else "paper")]
         flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
     return [
         bin_("lerobot-train"),

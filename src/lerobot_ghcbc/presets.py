@@ -4,10 +4,13 @@
     lerobot-train --policy.type=act   $(python -m lerobot_ghcbc.presets act_cpu) ...
 
 - ``paper``: nothing to override; GHCBCConfig's defaults are the paper's Table 3.
-- ``cpu``: GHCBC small enough to train in well under an hour on a 2-core CPU (ResNet-18 at
-  d_model 256, shallower transformers, cached history features). See docs/policy.md for timings.
-- ``act_cpu``: LeRobot's ACT with the same backbone, width, depth, chunk and temporal ensembling
-  as ``cpu``, so a comparison isolates GHCBC's constraints rather than model size.
+- ``cpu``: GHCBC small enough to train in well under an hour on a 2-core CPU
+  (``configuration_ghcbc.CPU_PRESET``: small CNN, d_model 256, shallower transformers, cached
+  history features). See docs/policy.md for timings.
+- ``cpu_resnet18``: the same with ResNet-18, ACT's backbone.
+- ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
+  ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
+  constraints from model size.
 - ``act_paper``: ACT at the paper's sizes (chunk 20, temporal ensembling m = 0.01, 7 decoder layers).
 - ``tiny``: smoke tests only (seconds per step); not meant to learn anything.
 """
@@ -16,18 +19,13 @@ from __future__ import annotations
 
 import sys
 
+from lerobot_ghcbc.policy.configuration_ghcbc import CPU_PRESET
+
 PRESETS: dict[str, dict[str, object]] = {
     "paper": {},
-    "cpu": {
-        "vision_backbone": "resnet18",
-        "dim_model": 256,
-        "n_heads": 8,
-        "dim_feedforward": 1024,
-        "n_encoder_layers": 2,
-        "n_decoder_layers": 2,
-        "n_hcbc_encoder_layers": 2,
-        "history_vision_mode": "cached",
-    },
+    "cpu": dict(CPU_PRESET),
+    # The CPU preset with ACT's backbone: for side-by-side comparisons that hold the backbone equal.
+    "cpu_resnet18": {**CPU_PRESET, "vision_backbone": "resnet18"},
     "act_cpu": {
         "vision_backbone": "resnet18",
         "pretrained_backbone_weights": None,
@@ -40,6 +38,8 @@ PRESETS: dict[str, dict[str, object]] = {
         "chunk_size": 20,
         "n_action_steps": 1,
         "temporal_ensemble_coeff": 0.01,
+        "optimizer_lr": CPU_PRESET.get("optimizer_lr", 1e-5),
+        "optimizer_lr_backbone": CPU_PRESET.get("optimizer_lr_backbone", 1e-5),
     },
     "act_paper": {
         # ACT at the paper's Table 3 sizes where ACT has the knob (it only takes ResNet backbones).
@@ -58,7 +58,7 @@ PRESETS: dict[str, dict[str, object]] = {
         "dim_feedforward": 64,
         "n_encoder_layers": 1,
         "n_decoder_layers": 1,
-        "n_hcbc_encoder_layers": 1,
+        "n_latent_encoder_layers": 1,
         "history_length": 4,
         "chunk_size": 4,
         "history_vision_mode": "cached",

@@ -1,0 +1,144 @@
+"""GHCBC's cost next to LeRobot's ACT, measured in one process per variant.
+
+Training throughput: batches are drawn once from a real recorded LeRobotDataset through LeRobot's
+own dataset factory and preprocessor, kept in memory, then timed through forward + backward +
+AdamW step, so the figure is the model's cost alone (data loading is measured separately by
+`data_loading.py`). Policies are built with `lerobot.policies.factory.make_policy`, as
+lerobot-train builds them. Run as a module by `benchmarks/run_all.py`, or by hand:
+
+    python benchmarks/policy_cost.py train --policy act --preset act_cpu --root DATA
+    python benchmarks/policy_cost.py latency --policy ghcbc --preset cpu_resnet18 --root DATA
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import statistics
+import time
+from pathlib import Path
+
+import torch
+
+
+def _build(policy_type: str, overrides: dict, root: Path, repo_id: str):
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.datasets.factory import resolve_delta_timestamps
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+    from lerobot.utils.import_utils import register_third_party_plugins
+
+    register_third_party_plugins()
+    cfg = PreTrainedConfig.get_choice_class(policy_type)(device="cpu", push_to_hub=False, **overrides)
+    meta = LeRobotDatasetMetadata(repo_id, root=root)
+    dataset = LeRobotDataset(
+        repo_id, root=root, delta_timestamps=resolve_delta_timestamps(cfg, meta), video_backend="pyav"
+    )
+    policy = make_policy(cfg, ds_meta=meta)
+    pre, post = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    return cfg, dataset, policy, pre, post
+
+
+def _peak_rss_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def measure_train(
+    policy_type: str, overrides: dict, root: Path, repo_id: str, batch_size: int, steps: int
+) -> dict:
+    torch.manual_seed(0)
+    _, dataset, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
+    loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=0)
+    it = iter(loader)
+    batches = [pre(next(it)) for _ in range(steps)]
+    policy.train()
+    optim = torch.optim.AdamW(policy.get_optim_params(), lr=1e-5)
+
+    def one_pass() -> list[float]:
+        times = []
+        for batch in batches:
+            t0 = time.perf_counter()
+            loss, _ = policy.forward(batch)
+            loss.backward()
+            optim.step()
+            optim.zero_grad()
+            times.append(time.perf_counter() - t0)
+        return times
+
+    cold = one_pass()  # first sight of every frame: a feature cache (if any) is filled here
+    warm = one_pass()  # steady state: what the bulk of a long training run costs
+    return {
+        "samples_per_s": batch_size * len(warm) / sum(warm),
+        "samples_per_s_first_pass": batch_size * len(cold) / sum(cold),
+        "step_ms_median": 1000 * statistics.median(warm),
+        "peak_rss_mib": _peak_rss_mib(),
+        "n_params": sum(p.numel() for p in policy.parameters()),
+        "batch_size": batch_size,
+        "timed_steps": len(warm),
+    }
+
+
+def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str, n_steps: int) -> dict:
+    """`select_action` over an `n_steps` rollout fed with the frames of recorded episodes."""
+    from lerobot.utils.constants import ACTION
+
+    torch.manual_seed(0)
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    cfg, _, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
+    single = LeRobotDataset(repo_id, root=root, video_backend="pyav")  # current frame only, as at eval
+    keys = list(cfg.input_features)
+    observations = []
+    for i in range(n_steps):
+        item = single[i % len(single)]
+        batch = pre({k: item[k].unsqueeze(0) for k in keys} | {ACTION: item[ACTION].unsqueeze(0)})
+        observations.append({k: v for k, v in batch.items() if k in keys})
+    policy.eval()
+    policy.reset()
+    times = []
+    with torch.inference_mode():
+        for obs in observations:
+            t0 = time.perf_counter()
+            policy.select_action(obs)
+            times.append(time.perf_counter() - t0)
+    times_ms = sorted(1000 * t for t in times[5:])  # the first steps warm up allocator and caches
+    quarter = len(times) // 4
+    return {
+        "median_ms": statistics.median(times_ms),
+        "p99_ms": times_ms[int(0.99 * (len(times_ms) - 1))],
+        "median_ms_first_quarter": 1000 * statistics.median(times[5:quarter]),
+        "median_ms_last_quarter": 1000 * statistics.median(times[-quarter:]),
+        "steps": n_steps,
+        "peak_rss_mib": _peak_rss_mib(),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=["train", "latency"])
+    p.add_argument("--policy", choices=["ghcbc", "act"], required=True)
+    p.add_argument("--preset", required=True, help="a name from lerobot_ghcbc.presets")
+    p.add_argument("--set", nargs="*", default=[], metavar="FIELD=JSON", help="extra config overrides")
+    p.add_argument("--root", type=Path, required=True)
+    p.add_argument("--repo-id", default="local/bench")
+    p.add_argument("--batch-size", type=int, default=8)
+    p.add_argument("--steps", type=int, default=8)
+    p.add_argument("--threads", type=int, default=2)
+    a = p.parse_args(argv)
+    from lerobot_ghcbc.presets import PRESETS
+
+    torch.set_num_threads(a.threads)
+    overrides = dict(PRESETS[a.preset])
+    for item in a.set:
+        key, _, value = item.partition("=")
+        overrides[key] = json.loads(value)
+    if a.what == "train":
+        out = measure_train(a.policy, overrides, a.root, a.repo_id, a.batch_size, a.steps)
+    else:
+        out = measure_latency(a.policy, overrides, a.root, a.repo_id, a.steps)
+    print("RESULT " + json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
