@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> None:
             "processor": platform.processor(),
             "python": platform.python_version(),
             "gpu": None,
-        },  # fmt: skip
+        },
         "train_throughput": train_rows,
         "select_action_latency": latency_rows,
         "data_loading": loading_rows,
