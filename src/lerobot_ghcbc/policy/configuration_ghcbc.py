@@ -1,0 +1,339 @@
+"""GHCBCConfig: the policy's configuration, registered in LeRobot as ``--policy.type=ghcbc``.
+
+Importing this module must stay light (lerobot and torch only): LeRobot imports the plugin in
+every CLI. It also registers the processor step that normalises the reference poses.
+"""
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.configs.types import FeatureType, PolicyFeature
+from lerobot.optim import AdamWConfig
+
+from lerobot_ghcbc.constants import (
+    ACTION,
+    OBS_EE_POSE,
+    OBS_STATE,
+    REFERENCE_EE_POSE,
+    REFERENCE_STATE,
+    STEPS_SINCE_TOGGLE,
+)
+from lerobot_ghcbc.policy import processor_steps  # noqa: F401  (registers the reference normaliser)
+from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
+
+POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
+LATENTS = ("cvae", "none", "hcbc_actions", "hcbc_actions_images")
+HISTORY_VISION_MODES = ("exact", "cached")
+RECONSTRUCTION_LOSSES = ("l1", "mse")
+SUPPORTED_BACKBONES = (
+    "efficientnet_b0",
+    "efficientnet_b1",
+    "efficientnet_b2",
+    "resnet18",
+    "resnet34",
+    "resnet50",
+    "small_cnn",
+)
+# Backbones downsample by 32: smaller images leave an empty feature map.
+MIN_IMAGE_SIDE = 32
+
+# The CPU preset (docs/policy.md lists the equivalent `--policy.*` flags).
+CPU_PRESET: dict[str, Any] = {
+    "vision_backbone": "small_cnn",
+    "dim_model": 256,
+    "n_heads": 8,
+    "dim_feedforward": 1024,
+    "n_encoder_layers": 2,
+    "n_decoder_layers": 2,
+    "n_latent_encoder_layers": 2,
+    "history_vision_mode": "cached",
+    "optimizer_lr": 1e-4,
+    "optimizer_lr_backbone": 1e-4,
+}
+
+
+@PreTrainedConfig.register_subclass("ghcbc")
+@dataclass
+class GHCBCConfig(PreTrainedConfig):
+    """Configuration of GHCBC (Liang, Xie, Wang, Tan, Ma: "Constrained Behavior Cloning for Robotic
+    Learning"). Defaults are the paper's Table 3; [code] marks values from the authors' code.
+
+    Inputs and keys:
+        image_key: the wrist camera feature; None picks the single image feature present.
+        state_key: joint pose a_t (7 joints + gripper state for the Sawyer).
+        ee_pose_key: end-effector pose p_t (xyz, quaternion x y z w, gripper); None when
+            ``pose_input`` does not use it.
+        gripper_index: channel of the gripper in the state, the EE pose and the action (7).
+        reference_state_key, reference_ee_pose_key, steps_since_toggle_key: per-frame annotations
+            written by the recorder / ``lerobot-ghcbc-annotate`` (a_ref, p_ref, t − tau − 1).
+        resize_shape: optional (H, W) resize of the image inside the policy (None: native size).
+
+    Ablations (paper Table 2 rows 2-7; row 1 is LeRobot's ACT):
+        pose_input: "joint" (a_t token), "ee" (p_t token), "joint+ee" (both raw), "gcbc"
+            (f_arm = concat(Δa_t, a_t), f_ee = concat(Δp_t, p_t)).
+        latent: "cvae" (ACT-style encoder over future actions, z = 0 at inference), "none",
+            "hcbc_actions" (history of past actions), "hcbc_actions_images" (past actions and
+            pooled past vision features: GHCBC).
+
+    Architecture:
+        vision_backbone: one of SUPPORTED_BACKBONES; "efficientnet_b0" is the paper's.
+        pretrained_backbone_weights: torchvision weights name (e.g. "ResNet18_Weights.IMAGENET1K_V1");
+            None (default) keeps the run offline.
+        dim_model, n_heads, dim_feedforward ([code] 3200), feedforward_activation, pre_norm, dropout:
+            transformer sizes, as in ACT.
+        n_encoder_layers, n_decoder_layers: Constrained Pose Transformer (4 / 7).
+        n_latent_encoder_layers: HCBC (or CVAE) encoder layers (4).
+        latent_dim: size of z (32).
+        history_length: k, past steps in the HCBC encoder (20).
+        chunk_size: actions per prediction (20). n_action_steps: actions executed per
+            prediction when temporal ensembling is off.
+        temporal_ensemble_coeff: m of Algorithm 2 (0.01 [code]); None executes plain chunks.
+        latent_sample_at_inference: sample z ~ N(mu, sigma) at inference ([code], default True)
+            instead of z = mu.
+
+    History vision features (training cost):
+        history_vision_mode: "exact" re-encodes the k history frames through the backbone with
+            gradient (paper-faithful); "cached" reads pooled projected features (detached) from a
+            per-dataset-frame cache written by every current-frame encoding, and encodes only the
+            misses (no gradient).
+        feature_cache_refresh_steps: cached entries older than this many training steps are misses.
+        feature_cache_size: number of dataset frames the cache holds initially (None: taken from
+            ``dataset_meta.total_frames`` at construction, else grown on demand).
+
+    Gripper (applied to the unnormalised command):
+        gripper_close_threshold, gripper_open_threshold: hysteresis for toggles (0.6 / 0.4).
+
+    Loss and optimiser:
+        reconstruction_loss: "l1" ([code], ACT) or "mse" (Algorithm 1). kl_weight: β (10).
+        optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
+    """
+
+    n_obs_steps: int = 1
+    chunk_size: int = 20
+    n_action_steps: int = 1
+
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            "VISUAL": NormalizationMode.MEAN_STD,
+            "STATE": NormalizationMode.MEAN_STD,
+            "ACTION": NormalizationMode.MEAN_STD,
+        }
+    )
+
+    image_key: str | None = None
+    state_key: str | None = OBS_STATE
+    ee_pose_key: str | None = OBS_EE_POSE
+    gripper_index: int | None = 7
+    reference_state_key: str = REFERENCE_STATE
+    reference_ee_pose_key: str = REFERENCE_EE_POSE
+    steps_since_toggle_key: str = STEPS_SINCE_TOGGLE
+    resize_shape: tuple[int, int] | None = None
+
+    pose_input: str = "gcbc"
+    latent: str = "hcbc_actions_images"
+
+    vision_backbone: str = "efficientnet_b0"
+    pretrained_backbone_weights: str | None = None
+    dim_model: int = 512
+    n_heads: int = 8
+    dim_feedforward: int = 3200
+    feedforward_activation: str = "relu"
+    pre_norm: bool = False
+    dropout: float = 0.1
+    n_encoder_layers: int = 4
+    n_decoder_layers: int = 7
+    n_latent_encoder_layers: int = 4
+    latent_dim: int = 32
+    history_length: int = 20
+
+    temporal_ensemble_coeff: float | None = 0.01
+    latent_sample_at_inference: bool = True
+
+    history_vision_mode: str = "exact"
+    feature_cache_refresh_steps: int = 1000
+    feature_cache_size: int | None = None
+
+    gripper_close_threshold: float = DEFAULT_CLOSE_THRESHOLD
+    gripper_open_threshold: float = DEFAULT_OPEN_THRESHOLD
+
+    reconstruction_loss: str = "l1"
+    kl_weight: float = 10.0
+
+    optimizer_lr: float = 1e-5
+    optimizer_weight_decay: float = 1e-4
+    optimizer_lr_backbone: float = 1e-5
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name, allowed in (
+            ("pose_input", POSE_INPUTS),
+            ("latent", LATENTS),
+            ("history_vision_mode", HISTORY_VISION_MODES),
+            ("reconstruction_loss", RECONSTRUCTION_LOSSES),
+            ("vision_backbone", SUPPORTED_BACKBONES),
+        ):
+            value = getattr(self, name)
+            if value not in allowed:
+                raise ValueError(f"{name}={value!r} is not supported; use one of {allowed}.")
+        if self.uses_history and self.history_length < 1:
+            raise ValueError(
+                f"history_length={self.history_length} with latent={self.latent!r}: the HCBC encoder "
+                "needs k >= 1 past steps; set history_length >= 1 (paper: 20) or latent='cvae'/'none'."
+            )
+        if self.chunk_size < 1 or self.n_action_steps < 1:
+            raise ValueError(
+                f"chunk_size={self.chunk_size}, n_action_steps={self.n_action_steps}: both must be >= 1."
+            )
+        if self.n_action_steps > self.chunk_size:
+            raise ValueError(
+                f"chunk_size={self.chunk_size} is smaller than n_action_steps={self.n_action_steps}: a "
+                "prediction holds only chunk_size actions; raise chunk_size or lower n_action_steps."
+            )
+        if self.temporal_ensemble_coeff is not None and self.n_action_steps != 1:
+            raise ValueError(
+                f"n_action_steps={self.n_action_steps} with temporal_ensemble_coeff="
+                f"{self.temporal_ensemble_coeff}: ensembling predicts every step; set n_action_steps=1 "
+                "or temporal_ensemble_coeff=None for plain chunk execution."
+            )
+        if self.pose_input in ("ee", "joint+ee", "gcbc") and self.ee_pose_key is None:
+            raise ValueError(
+                f"ee_pose_key=None but pose_input={self.pose_input!r} needs the EE pose p_t; set "
+                "ee_pose_key (default 'observation.ee_pose') or pose_input='joint'."
+            )
+        if self.pose_input in ("joint", "joint+ee", "gcbc") and self.state_key is None:
+            raise ValueError(
+                f"state_key=None but pose_input={self.pose_input!r} needs the joint pose a_t; set "
+                "state_key (default 'observation.state') or pose_input='ee'."
+            )
+        if self.n_heads < 1 or self.dim_model % self.n_heads != 0 or self.dim_model % 2 != 0:
+            raise ValueError(
+                f"dim_model={self.dim_model} must be even and divisible by n_heads={self.n_heads}."
+            )
+        if self.resize_shape is not None:
+            self.resize_shape = tuple(self.resize_shape)
+            if len(self.resize_shape) != 2 or min(self.resize_shape) < MIN_IMAGE_SIDE:
+                raise ValueError(
+                    f"resize_shape={self.resize_shape} must be (H, W) with both >= {MIN_IMAGE_SIDE}, or None."
+                )
+        if self.feature_cache_refresh_steps < 1:
+            raise ValueError(
+                f"feature_cache_refresh_steps={self.feature_cache_refresh_steps} must be >= 1 training steps."
+            )
+        check_thresholds(self.gripper_close_threshold, self.gripper_open_threshold)
+
+    @classmethod
+    def cpu_preset(cls, **overrides: Any) -> "GHCBCConfig":
+        """A small GHCBC for CPU training (see CPU_PRESET and docs/policy.md); paper rules unchanged."""
+        return cls(**{**CPU_PRESET, **overrides})
+
+    # -- derived properties ------------------------------------------------------------------
+
+    @property
+    def uses_history(self) -> bool:
+        """True when the latent is the HCBC encoder (past actions, maybe past frames)."""
+        return self.latent in ("hcbc_actions", "hcbc_actions_images")
+
+    @property
+    def uses_history_images(self) -> bool:
+        """True when the HCBC encoder also sees the pooled vision features of past frames."""
+        return self.latent == "hcbc_actions_images"
+
+    @property
+    def uses_state(self) -> bool:
+        """True when the joint pose a_t is an input."""
+        return self.pose_input in ("joint", "joint+ee", "gcbc")
+
+    @property
+    def uses_ee_pose(self) -> bool:
+        """True when the EE pose p_t is an input."""
+        return self.pose_input in ("ee", "joint+ee", "gcbc")
+
+    @property
+    def n_vae_encoder_layers(self) -> int:
+        """Alias read by ``lerobot.policies.act.modeling_act.ACTEncoder(is_vae_encoder=True)``."""
+        return self.n_latent_encoder_layers
+
+    @property
+    def resolved_image_key(self) -> str:
+        """``image_key``, or the single image feature among the inputs."""
+        if self.image_key is not None:
+            return self.image_key
+        keys = list(self.image_features)
+        if len(keys) != 1:
+            raise ValueError(
+                f"image_key=None needs exactly one image feature among input_features, found {keys}; "
+                "set --policy.image_key to the wrist camera key."
+            )
+        return keys[0]
+
+    @property
+    def observation_delta_indices(self) -> list[int] | None:
+        # Past frames t-k..t for the vision history (cached mode still needs them for misses).
+        return list(range(-self.history_length, 1)) if self.uses_history_images else None
+
+    @property
+    def action_delta_indices(self) -> list[int]:
+        # Past actions u_{t-k}..u_{t-1} for the HCBC encoder, then the future chunk u_t..u_{t+c-1}.
+        start = -self.history_length if self.uses_history else 0
+        return list(range(start, self.chunk_size))
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
+
+    def get_optimizer_preset(self) -> AdamWConfig:
+        return AdamWConfig(lr=self.optimizer_lr, weight_decay=self.optimizer_weight_decay)
+
+    def get_scheduler_preset(self) -> None:
+        return None
+
+    def validate_features(self) -> None:
+        """Check the configured keys against ``input_features`` / ``output_features``."""
+        available = sorted(self.input_features)
+        image_key = self.resolved_image_key
+        image = self.input_features.get(image_key)
+        if image is None or image.type is not FeatureType.VISUAL:
+            raise ValueError(
+                f"image_key={image_key!r} is not an image feature of the dataset (inputs: {available}); "
+                "set --policy.image_key."
+            )
+        channels, height, width = image.shape
+        if self.resize_shape is not None:
+            height, width = self.resize_shape
+        if channels != 3 or min(height, width) < MIN_IMAGE_SIDE:
+            raise ValueError(
+                f"{image_key} has shape {tuple(image.shape)} (after resize_shape={self.resize_shape}); the "
+                f"policy needs 3 x H x W RGB with H, W >= {MIN_IMAGE_SIDE}; set --policy.resize_shape."
+            )
+        if self.action_feature is None:
+            raise ValueError(f"no '{ACTION}' among output_features {sorted(self.output_features)}.")
+        poses = [("state_key", self.state_key, self.uses_state or self.latent == "cvae")]
+        poses.append(("ee_pose_key", self.ee_pose_key, self.uses_ee_pose))
+        for field_name, key, needed in poses:
+            if not needed or key is None:
+                continue
+            feature = self.input_features.get(key)
+            if feature is None:
+                raise ValueError(
+                    f"{field_name}={key!r} is not among the dataset's inputs {available}; set "
+                    f"--policy.{field_name} (pose_input={self.pose_input!r})."
+                )
+            self._check_gripper_index(field_name, key, feature)
+        self._check_gripper_index("action", ACTION, self.action_feature)
+
+    def _check_gripper_index(self, field_name: str, key: str, feature: PolicyFeature) -> None:
+        if self.gripper_index is not None and not 0 <= self.gripper_index < feature.shape[-1]:
+            raise ValueError(
+                f"gripper_index={self.gripper_index} is out of range for {field_name} {key!r} of "
+                f"dimension {feature.shape[-1]}; set --policy.gripper_index to the gripper channel."
+            )
+
+    def reference_features(self) -> dict[str, tuple[str, PolicyFeature]]:
+        """Annotation key -> (pose key whose statistics normalise it, its feature)."""
+        pairs = {}
+        if self.uses_state and self.state_key in self.input_features:
+            pairs[self.reference_state_key] = (self.state_key, self.input_features[self.state_key])
+        if self.uses_ee_pose and self.ee_pose_key in self.input_features:
+            pairs[self.reference_ee_pose_key] = (self.ee_pose_key, self.input_features[self.ee_pose_key])
+        return pairs
