@@ -224,8 +224,8 @@ class GHCBCPolicy(PreTrainedPolicy):
         """
         config = self.config
         tokens, pos, pooled = self.model.encode_frames(self._prepare_images(batch[self.image_key]))
-        state = batch.get(config.state_key) if config.state_key else None
-        ee_pose = batch.get(config.ee_pose_key) if config.ee_pose_key else None
+        state = _batched(batch.get(config.state_key) if config.state_key else None)
+        ee_pose = _batched(batch.get(config.ee_pose_key) if config.ee_pose_key else None)
         if self._gripper_state is None:
             self._reference_state = None if state is None else state.clone()
             self._reference_ee_pose = None if ee_pose is None else ee_pose.clone()
@@ -262,10 +262,10 @@ class GHCBCPolicy(PreTrainedPolicy):
         if bool(toggled.any()):
             self.history.clear(toggled)
             if self._reference_state is not None:
-                current = batch[config.state_key]
+                current = _batched(batch[config.state_key])
                 self._reference_state = torch.where(toggled[:, None], current, self._reference_state)
             if self._reference_ee_pose is not None:
-                current = batch[config.ee_pose_key]
+                current = _batched(batch[config.ee_pose_key])
                 self._reference_ee_pose = torch.where(toggled[:, None], current, self._reference_ee_pose)
         self._gripper_state = gripper_state
 
@@ -521,6 +521,11 @@ def _current(pose: Tensor | None, windowed: bool) -> Tensor | None:
     if pose is None or not windowed:
         return pose
     return pose[:, -1]
+
+
+def _batched(pose: Tensor | None) -> Tensor | None:
+    """(D,) -> (1, D): LeRobot's AddBatchDimension step batches only ``observation.state``."""
+    return pose.unsqueeze(0) if pose is not None and pose.dim() == 1 else pose
 
 
 def _gripper_denormalisation(
