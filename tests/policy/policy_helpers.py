@@ -100,7 +100,9 @@ def make_dataset(root: Path, annotate: bool = True) -> LeRobotDataset:
         features[REFERENCE_STATE] = {"dtype": "float32", "shape": (8,), "names": None}
         features[REFERENCE_EE_POSE] = {"dtype": "float32", "shape": (8,), "names": None}
         features[STEPS_SINCE_TOGGLE] = {"dtype": "float32", "shape": (1,), "names": None}
-    dataset = LeRobotDataset.create("local/ghcbc_tiny", fps=20, features=features, root=root, use_videos=False)
+    dataset = LeRobotDataset.create(
+        "local/ghcbc_tiny", fps=20, features=features, root=root, use_videos=False
+    )
     for seed, (length, close_at, open_at) in enumerate(EPISODES):
         arrays = episode_arrays(length, close_at, open_at, seed)
         notes = segment_annotations(arrays["action"][:, 7], arrays["state"], arrays["ee_pose"])

@@ -45,7 +45,12 @@ def test_history_mask_counts_back_from_the_current_step():
     valid = history_valid_mask(torch.tensor([[0.0], [2.0], [9.0]]), None, 4)
     assert valid.tolist() == [[False] * 4, [False, False, True, True], [True] * 4]
     is_pad = torch.tensor([[False] * 4, [False] * 4, [True, False, False, False]])
-    assert history_valid_mask(torch.tensor([0.0, 2.0, 9.0]), is_pad, 4)[2].tolist() == [False, True, True, True]
+    assert history_valid_mask(torch.tensor([0.0, 2.0, 9.0]), is_pad, 4)[2].tolist() == [
+        False,
+        True,
+        True,
+        True,
+    ]
 
 
 def test_pose_vector_excludes_the_gripper_from_the_difference():

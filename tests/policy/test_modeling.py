@@ -1,0 +1,269 @@
+"""GHCBCConfig / GHCBCPolicy behaviour: ablation rows, bad input, training and inference."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import torch
+from lerobot.datasets import LeRobotDataset
+from policy_helpers import TINY, collate, dataset_config, delta_timestamps, policy_features, tiny_config
+
+from lerobot_ghcbc.constants import OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
+from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
+
+# Paper Table 2 rows 2-7 (row 1 is LeRobot's ACT).
+TABLE2_ROWS = {
+    2: {"pose_input": "joint", "latent": "cvae"},
+    3: {"pose_input": "joint+ee", "latent": "cvae"},
+    4: {"pose_input": "gcbc", "latent": "cvae"},
+    5: {"pose_input": "gcbc", "latent": "none"},
+    6: {"pose_input": "gcbc", "latent": "hcbc_actions"},
+    7: {"pose_input": "gcbc", "latent": "hcbc_actions_images"},
+}
+
+
+def training_batch(dataset: LeRobotDataset, config: GHCBCConfig, indices=range(8)) -> dict:
+    windows = LeRobotDataset(
+        dataset.repo_id,
+        root=dataset.root,
+        delta_timestamps=delta_timestamps(config, dataset),
+        video_backend="pyav",
+    )
+    preprocessor, _ = make_ghcbc_pre_post_processors(config, dataset.meta.stats)
+    return preprocessor(collate([windows[i] for i in indices]))
+
+
+def test_defaults_are_the_paper_table3():
+    inputs, outputs = policy_features((120, 160, 3))
+    config = GHCBCConfig(input_features=inputs, output_features=outputs, device="cpu")
+    assert (config.vision_backbone, config.dim_model, config.n_heads) == ("efficientnet_b0", 512, 8)
+    assert (config.n_latent_encoder_layers, config.n_encoder_layers, config.n_decoder_layers) == (4, 4, 7)
+    assert (config.chunk_size, config.history_length, config.latent_dim) == (20, 20, 32)
+    assert (config.gripper_close_threshold, config.gripper_open_threshold) == (0.6, 0.4)
+    assert (config.temporal_ensemble_coeff, config.kl_weight, config.reconstruction_loss) == (
+        0.01,
+        10.0,
+        "l1",
+    )
+    assert config.pretrained_backbone_weights is None
+    policy = GHCBCPolicy(config)
+    observation = {
+        OBS_WRIST_IMAGE: torch.rand(1, 3, 120, 160),
+        OBS_STATE: torch.randn(1, 8),
+        OBS_EE_POSE: torch.randn(1, 8),
+    }
+    inputs, _ = policy.build_inference_inputs(observation)
+    assert inputs["vision_tokens"].shape == (1, 20, 512)  # EfficientNet-B0: 1280 x 4 x 5 -> 20 tokens
+    assert [f.shape[-1] for f in inputs["gc_inputs"]] == [15, 15]
+
+
+@pytest.mark.parametrize("row", sorted(TABLE2_ROWS))
+def test_every_ablation_row_trains_and_acts(tiny_dataset, row):
+    config = dataset_config(tiny_dataset, **TABLE2_ROWS[row])
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config)
+    loss, parts = policy.forward(batch)
+    loss.backward()
+    assert torch.isfinite(loss) and parts["reconstruction_loss"] > 0
+    assert ("kld_loss" in parts) == (config.latent != "none")
+    observation = {
+        k: v[:1, -1] if v.dim() > 2 and k != OBS_WRIST_IMAGE else v[:1]
+        for k, v in batch.items()
+        if k.startswith("observation.") and not k.endswith("_is_pad")
+    }
+    if config.uses_history_images:
+        observation[OBS_WRIST_IMAGE] = batch[OBS_WRIST_IMAGE][:1, -1]
+    policy.reset()
+    assert policy.select_action(observation).shape == (1, 8)
+
+
+def test_forward_and_select_action_do_not_mutate_inputs(tiny_dataset):
+    config = dataset_config(tiny_dataset, history_vision_mode="cached")
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta)
+    batch = training_batch(tiny_dataset, config)
+    before = copy.deepcopy(batch)
+    policy.forward(batch)
+    observation = {
+        OBS_WRIST_IMAGE: batch[OBS_WRIST_IMAGE][:2, -1].clone(),
+        OBS_STATE: batch[OBS_STATE][:2, -1].clone(),
+        OBS_EE_POSE: batch[OBS_EE_POSE][:2, -1].clone(),
+    }
+    observation_before = copy.deepcopy(observation)
+    for _ in range(3):
+        policy.select_action(observation)
+    for original, now in ((before, batch), (observation_before, observation)):
+        assert original.keys() == now.keys()
+        for key, value in original.items():
+            if isinstance(value, torch.Tensor):
+                assert torch.equal(value, now[key]), key
+
+
+def test_cached_history_equals_exact_history(tiny_dataset):
+    exact_config = dataset_config(tiny_dataset, dropout=0.0)
+    cached_config = dataset_config(tiny_dataset, dropout=0.0, history_vision_mode="cached")
+    exact = GHCBCPolicy(exact_config, dataset_stats=tiny_dataset.meta.stats)
+    cached = GHCBCPolicy(cached_config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta)
+    cached.load_state_dict(exact.state_dict())
+    batch = training_batch(tiny_dataset, exact_config, indices=range(tiny_dataset.meta.total_frames))
+    with torch.no_grad():
+        reference = exact.build_training_inputs(batch)["history_vision"]
+        first = cached.build_training_inputs(batch)  # fills the cache from the current frames
+        second = cached.build_training_inputs(batch)  # reads it
+    torch.testing.assert_close(first["history_vision"], reference)
+    torch.testing.assert_close(second["history_vision"], reference)
+    assert float(second["cache_hit_rate"]) == 1.0
+    # Entries older than feature_cache_refresh_steps are misses (re-encoded, same values here).
+    cached.training_step += cached_config.feature_cache_refresh_steps + 1
+    with torch.no_grad():
+        stale = cached.build_training_inputs(batch)
+    torch.testing.assert_close(stale["history_vision"], reference)
+
+
+def test_overfits_a_tiny_dataset(tiny_dataset):
+    torch.manual_seed(0)
+    config = dataset_config(
+        tiny_dataset, history_vision_mode="cached", optimizer_lr=1e-3, optimizer_lr_backbone=1e-3, dropout=0.0
+    )
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta)
+    batch = training_batch(tiny_dataset, config, indices=range(0, 16, 2))
+    optimizer = torch.optim.AdamW(policy.get_optim_params(), lr=1e-3)
+    losses = []
+    for _ in range(150):
+        loss, parts = policy.forward(batch)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        losses.append(parts["reconstruction_loss"])
+    assert losses[-1] < losses[0] / 5, (losses[0], losses[-1])
+
+
+def test_temporal_ensembling_matches_offline_weighted_average():
+    torch.manual_seed(0)
+    config = tiny_config(temporal_ensemble_coeff=0.1, latent="none", gripper_index=None)
+    policy = GHCBCPolicy(config).eval()
+    chunks = torch.randn(
+        12, 1, config.chunk_size, 8
+    )  # prediction made at step s: chunks[s, 0, i] for step s+i
+    step = {"s": 0}
+    policy.model.forward = lambda inputs: (chunks[step["s"]], (None, None))
+    observation = {
+        OBS_WRIST_IMAGE: torch.rand(1, 3, 32, 40),
+        OBS_STATE: torch.randn(1, 8),
+        OBS_EE_POSE: torch.randn(1, 8),
+    }
+    policy.reset()
+    for t in range(12):
+        step["s"] = t
+        executed = policy.select_action(observation)
+        # Algorithm 2: all chunks covering t, i = 0 the oldest, w_i = exp(-m i).
+        predictions = torch.stack(
+            [chunks[s, 0, t - s] for s in range(max(0, t - config.chunk_size + 1), t + 1)]
+        )
+        weights = torch.exp(-0.1 * torch.arange(len(predictions), dtype=torch.float32))
+        expected = (weights[:, None] * predictions).sum(0) / weights.sum()
+        torch.testing.assert_close(executed[0], expected)
+
+
+def test_plain_chunk_execution_predicts_every_n_action_steps():
+    config = tiny_config(temporal_ensemble_coeff=None, n_action_steps=3)
+    policy = GHCBCPolicy(config).eval()
+    calls = []
+    forward = policy.model.forward
+    policy.model.forward = lambda inputs: (calls.append(1), forward(inputs))[1]
+    observation = {
+        OBS_WRIST_IMAGE: torch.rand(1, 3, 32, 40),
+        OBS_STATE: torch.randn(1, 8),
+        OBS_EE_POSE: torch.randn(1, 8),
+    }
+    policy.reset()
+    for _ in range(7):
+        policy.select_action(observation)
+    assert len(calls) == 3
+    assert len(policy.history) == 4  # history_length: FIFO capped at k
+
+
+def test_missing_annotations_say_how_to_annotate(tiny_dataset):
+    config = dataset_config(tiny_dataset)
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config)
+    del batch[REFERENCE_STATE]
+    with pytest.raises(ValueError, match="lerobot-ghcbc-annotate --root"):
+        policy.forward(batch)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"history_length": 0}, "history_length=0"),
+        ({"chunk_size": 2, "n_action_steps": 3, "temporal_ensemble_coeff": None}, "chunk_size=2"),
+        ({"n_action_steps": 2}, "n_action_steps=2"),
+        ({"pose_input": "gcbcx"}, "pose_input='gcbcx'"),
+        ({"latent": "vae"}, "latent='vae'"),
+        ({"vision_backbone": "vgg16"}, "vision_backbone='vgg16'"),
+        ({"ee_pose_key": None}, "ee_pose_key=None"),
+        ({"gripper_open_threshold": 0.7}, "open_threshold=0.7"),
+    ],
+)
+def test_bad_config_values_raise(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        tiny_config(**overrides)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda f: f.pop(OBS_WRIST_IMAGE), r"image_key=None needs exactly one image feature"),
+        (lambda f: f.pop(OBS_STATE), r"state_key='observation.state' is not among"),
+        (lambda f: f.pop(OBS_EE_POSE), r"ee_pose_key='observation.ee_pose' is not among"),
+        (
+            lambda f: f.__setitem__(
+                OBS_WRIST_IMAGE, type(f[OBS_WRIST_IMAGE])(f[OBS_WRIST_IMAGE].type, (3, 16, 20))
+            ),
+            r"resize_shape",
+        ),
+        (lambda f: f.__setitem__(OBS_STATE, type(f[OBS_STATE])(f[OBS_STATE].type, (6,))), r"gripper_index=7"),
+    ],
+)
+def test_bad_features_raise_at_construction(change, message):
+    inputs, outputs = policy_features()
+    change(inputs)
+    config = GHCBCConfig(**{**TINY, "input_features": inputs, "output_features": outputs})
+    with pytest.raises(ValueError, match=message):
+        GHCBCPolicy(config)
+
+
+def test_other_datasets_single_image_and_state_only():
+    """`observation.image` only + `observation.state`, joint pose input, resized inside the policy."""
+    inputs, outputs = policy_features((24, 30, 3))
+    inputs = {"observation.image": inputs.pop(OBS_WRIST_IMAGE), OBS_STATE: inputs[OBS_STATE]}
+    config = GHCBCConfig(
+        **{
+            **TINY,
+            "input_features": inputs,
+            "output_features": outputs,
+            "pose_input": "joint",
+            "ee_pose_key": None,
+            "resize_shape": (48, 64),
+        }
+    )
+    policy = GHCBCPolicy(config)
+    action = policy.select_action(
+        {"observation.image": torch.rand(1, 3, 24, 30), OBS_STATE: torch.randn(1, 8)}
+    )
+    assert action.shape == (1, 8)
+    assert (
+        policy.build_inference_inputs(
+            {"observation.image": torch.rand(1, 3, 24, 30), OBS_STATE: torch.randn(1, 8)}
+        )[0]["vision_tokens"].shape[1]
+        == 2 * 2
+    )
+
+
+def test_cpu_preset():
+    inputs, outputs = policy_features()
+    config = GHCBCConfig.cpu_preset(input_features=inputs, output_features=outputs)
+    assert config.vision_backbone == "small_cnn" and config.history_vision_mode == "cached"
+    assert config.chunk_size == 20 and config.history_length == 20
