@@ -13,6 +13,17 @@ from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
 
 
+class TeacherForcing:
+    """Stands in for the core model: records its inputs, predicts the recorded chunk of step t."""
+
+    def __init__(self, future: torch.Tensor) -> None:
+        self.future, self.t, self.inputs = future, 0, []
+
+    def __call__(self, inputs: dict) -> tuple[torch.Tensor, tuple[None, None]]:
+        self.inputs.append(inputs)
+        return self.future[self.t].unsqueeze(0), (None, None)
+
+
 @pytest.mark.parametrize("latent", ["hcbc_actions_images", "hcbc_actions"])
 def test_inference_history_equals_training_history(tiny_dataset, latent):
     config = dataset_config(tiny_dataset, latent=latent)
@@ -34,19 +45,15 @@ def test_inference_history_equals_training_history(tiny_dataset, latent):
 
         # Teacher forcing: the "model" predicts the recorded future, so the ensembled executed
         # action u_t is the recorded one and the FIFOs see the same actions as the dataset.
-        captured, step = [], {"t": 0}
-
-        def recorded_future(inputs):
-            captured.append(inputs)
-            return future[step["t"]].unsqueeze(0), (None, None)
-
-        policy.model.forward = recorded_future
+        teacher = TeacherForcing(future)
+        policy.model.forward = teacher
         policy.reset()
         for t, index in enumerate(range(start, stop)):
-            step["t"] = t
+            teacher.t = t
             observation = {key: v for key, v in frames[index].items() if key.startswith("observation.")}
             policy.select_action(preprocessor(observation))
         del policy.model.forward
+        captured = teacher.inputs
 
         valid = training["history_valid"]
         assert (~valid[1:].any(-1)).any(), "the episode must contain a toggle that empties the history"

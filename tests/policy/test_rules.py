@@ -71,5 +71,5 @@ def test_fifo_stays_bounded_over_a_long_rollout():
         assert len(buffer) <= k
         sizes.add((buffer.actions.shape, buffer.vision.shape))
     assert sizes == {((2, k, 3), (2, k, 4))}  # fixed-size storage: memory does not grow
-    actions, vision, valid = buffer.window(2, 3, 4, torch.zeros(1))
+    actions, _, valid = buffer.window(2, 3, 4, torch.zeros(1))
     assert valid[1].all() and actions[1, :, 0].tolist() == [995.0, 996.0, 997.0, 998.0, 999.0]
