@@ -1,0 +1,275 @@
+"""`lerobot-ghcbc-record`: record scripted-expert demonstrations of a Sawyer task into a LeRobotDataset (v3.0).
+
+Each episode runs in memory first (expert in the EE-pose action space, IK inside the env); only
+successful ones are written. The EE-pose and joint datasets of the same seeds hold the same
+trajectories: the joint recorder stores the joint targets the env applied (`info["joint_action"]`).
+The dataset is written to a hidden sibling of `--root` and renamed into place only when complete.
+"""
+
+import argparse
+import itertools
+import json
+import logging
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from lerobot_ghcbc.constants import (
+    ACTION,
+    ACTION_SPACES,
+    OBS_EE_POSE,
+    OBS_STATE,
+    OBS_WRIST_IMAGE,
+    TASKS,
+    WRIST_CAMERA,
+)
+from lerobot_ghcbc.datasets.features import annotate_episode, sawyer_features
+from lerobot_ghcbc.datasets.storage import (
+    DatasetExistsError,
+    atomic_output_dir,
+    check_output_root,
+    dir_size_bytes,
+    raise_on_sigterm,
+)
+
+IMAGE_MODES = ("video", "png")
+# AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
+DEFAULT_VCODEC = "libsvtav1"
+# Sidecar with the provenance of a recording (seeds kept and skipped); LeRobot ignores unknown meta files.
+RECORDING_INFO = "meta/ghcbc_recording.json"
+
+
+@dataclass
+class Episode:
+    """One expert rollout: per-step observations and the actions taken from them (T steps)."""
+
+    seed: int
+    task: str
+    wrist: list[np.ndarray] = field(default_factory=list)  # (120, 160, 3) uint8 each
+    state: list[np.ndarray] = field(default_factory=list)  # (8,) joints + gripper
+    ee_pose: list[np.ndarray] = field(default_factory=list)  # (8,) xyz + quat xyzw + gripper
+    ee_action: list[np.ndarray] = field(default_factory=list)  # (8,) commanded EE pose + gripper
+    joint_action: list[np.ndarray] = field(default_factory=list)  # (8,) applied joint targets + gripper
+    success: bool = False
+
+    def __len__(self) -> int:
+        return len(self.wrist)
+
+
+def make_env(task: str, action_space: str = "ee_pose", lighting: str = "default"):
+    from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
+
+    return SawyerEnv(task=task, action_space=action_space, lighting=lighting, render_mode="rgb_array")
+
+
+def run_expert_episode(env, expert, seed: int) -> Episode:
+    """Roll the expert out from `env.reset(seed=seed)` until success or the env's step limit."""
+    obs, _ = env.reset(seed=seed)
+    expert.reset(env.unwrapped, obs)
+    episode = Episode(seed=seed, task=env.unwrapped.task_description)
+    for _ in range(env.unwrapped._max_episode_steps):
+        action = np.asarray(expert.act(obs), dtype=np.float32)
+        next_obs, _, terminated, truncated, info = env.step(action)
+        episode.wrist.append(obs["pixels"][WRIST_CAMERA])
+        episode.state.append(obs["agent_pos"])
+        episode.ee_pose.append(obs["ee_pose"])
+        episode.ee_action.append(action)
+        episode.joint_action.append(np.asarray(info["joint_action"], dtype=np.float32))
+        obs = next_obs
+        if terminated or truncated:
+            break
+    episode.success = bool(info["is_success"])
+    return episode
+
+
+def episode_frames(episode: Episode, action_space: str) -> list[dict]:
+    """The frames `LeRobotDataset.add_frame` takes, annotations included."""
+    actions = np.stack(episode.joint_action if action_space == "joint" else episode.ee_action)
+    state, ee_pose = np.stack(episode.state), np.stack(episode.ee_pose)
+    annotations = annotate_episode(actions, state, ee_pose)
+    return [
+        {
+            OBS_WRIST_IMAGE: episode.wrist[t],
+            OBS_STATE: state[t],
+            OBS_EE_POSE: ee_pose[t],
+            ACTION: actions[t],
+            **{key: value[t] for key, value in annotations.items()},
+            "task": episode.task,
+        }
+        for t in range(len(episode))
+    ]
+
+
+@dataclass
+class RecordConfig:
+    task: str
+    root: Path
+    num_episodes: int = 50
+    action_space: str = "ee_pose"
+    repo_id: str | None = None
+    seed: int = 0
+    images: str = "video"
+    vcodec: str = DEFAULT_VCODEC
+    overwrite: bool = False
+    push_to_hub: bool = False
+    max_seed_tries: int | None = None  # default: 2 x num_episodes + 10
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        if self.task not in TASKS:
+            raise ValueError(f"Unknown task {self.task!r}; choose one of {', '.join(TASKS)}")
+        if self.action_space not in ACTION_SPACES:
+            raise ValueError(f"Unknown action space {self.action_space!r}; choose one of {', '.join(ACTION_SPACES)}")
+        if self.images not in IMAGE_MODES:
+            raise ValueError(f"Unknown image storage {self.images!r}; choose one of {', '.join(IMAGE_MODES)}")
+        if self.num_episodes <= 0:
+            raise ValueError(f"--num-episodes must be positive, got {self.num_episodes}")
+        if self.seed < 0:
+            raise ValueError(f"--seed must be >= 0, got {self.seed}")
+        self.root = Path(self.root)
+        if self.repo_id is None:
+            self.repo_id = f"local/ghcbc_sawyer_{self.task}_{self.action_space}"
+        if self.max_seed_tries is None:
+            self.max_seed_tries = 2 * self.num_episodes + 10
+
+
+def record(cfg: RecordConfig) -> dict:
+    """Record `cfg.num_episodes` successful expert episodes into `cfg.root`; returns the summary."""
+    from lerobot.configs import RGBEncoderConfig
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    check_output_root(cfg.root, cfg.overwrite)  # fail before building the env
+    from lerobot_ghcbc.experts import make_expert
+
+    env = make_env(cfg.task)
+    expert = make_expert(cfg.task)
+    fps = round(1.0 / env.unwrapped.control_dt)
+    use_videos = cfg.images == "video"
+    start = time.perf_counter()
+    kept, failed, frames = [], [], 0
+    with atomic_output_dir(cfg.root, cfg.overwrite) as staging:
+        dataset = LeRobotDataset.create(
+            repo_id=cfg.repo_id,
+            fps=fps,
+            features=sawyer_features(cfg.action_space, use_videos=use_videos),
+            root=staging,
+            robot_type="sawyer",
+            use_videos=use_videos,
+            video_backend="pyav",  # torchcodec needs system FFmpeg libraries
+            rgb_encoder=RGBEncoderConfig(vcodec=cfg.vcodec) if use_videos else None,
+        )
+        try:
+            bar = tqdm(total=cfg.num_episodes, unit="ep", desc=f"record {cfg.task}", disable=not cfg.progress)
+            for seed in itertools.count(cfg.seed):
+                if len(kept) == cfg.num_episodes:
+                    break
+                if len(kept) + len(failed) >= cfg.max_seed_tries:
+                    raise RuntimeError(
+                        f"The {cfg.task} expert succeeded on only {len(kept)} of {cfg.max_seed_tries} seeds "
+                        f"(from {cfg.seed}); failed seeds: {failed}"
+                    )
+                episode = run_expert_episode(env, expert, seed)
+                if not episode.success:
+                    failed.append(seed)
+                    bar.set_postfix(failed=len(failed))
+                    continue
+                for frame in episode_frames(episode, cfg.action_space):
+                    dataset.add_frame(frame)
+                dataset.save_episode()
+                kept.append(seed)
+                frames += len(episode)
+                bar.update(1)
+            bar.close()
+        finally:
+            dataset.finalize()  # writes parquet footers; also on failure so nothing is left open
+            env.close()
+        info = {
+            "task": cfg.task,
+            "action_space": cfg.action_space,
+            "first_seed": cfg.seed,
+            "seeds": kept,
+            "failed_seeds": failed,
+            "fps": fps,
+            "images": cfg.images,
+            "vcodec": cfg.vcodec if use_videos else None,
+        }
+        (staging / RECORDING_INFO).write_text(json.dumps(info, indent=2))
+    summary = {
+        "task": cfg.task,
+        "action_space": cfg.action_space,
+        "root": str(cfg.root.absolute()),
+        "repo_id": cfg.repo_id,
+        "episodes": len(kept),
+        "frames": frames,
+        "seeds_tried": len(kept) + len(failed),
+        "seeds_failed": len(failed),
+        "size_mb": dir_size_bytes(cfg.root) / 2**20,
+        "seconds": time.perf_counter() - start,
+    }
+    if cfg.push_to_hub:
+        LeRobotDataset(cfg.repo_id, root=cfg.root, video_backend="pyav").push_to_hub()
+    return summary
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="lerobot-ghcbc-record",
+        description="Record scripted-expert demonstrations of a Sawyer task into a LeRobotDataset (v3.0).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS)}")
+    p.add_argument("--root", type=Path, required=True, help="output dataset directory (must not exist)")
+    p.add_argument("--num-episodes", type=int, default=50, help="successful episodes to keep")
+    p.add_argument("--action-space", default="ee_pose", help=f"one of: {', '.join(ACTION_SPACES)}")
+    p.add_argument("--repo-id", default=None, help="default: local/ghcbc_sawyer_<task>_<action-space>")
+    p.add_argument("--seed", type=int, default=0, help="first seed; failed seeds are skipped, next seeds used")
+    p.add_argument("--images", default="video", help=f"wrist image storage, one of: {', '.join(IMAGE_MODES)}")
+    p.add_argument("--vcodec", default=DEFAULT_VCODEC, help="video codec (PyAV encoder) for --images video")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --root once the new one is done")
+    p.add_argument("--push-to-hub", action="store_true", help="upload with LeRobotDataset.push_to_hub")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.WARNING)
+    try:
+        cfg = RecordConfig(
+            task=args.task,
+            root=args.root,
+            num_episodes=args.num_episodes,
+            action_space=args.action_space,
+            repo_id=args.repo_id,
+            seed=args.seed,
+            images=args.images,
+            vcodec=args.vcodec,
+            overwrite=args.overwrite,
+            push_to_hub=args.push_to_hub,
+            progress=not args.no_progress,
+        )
+        check_output_root(cfg.root, cfg.overwrite)
+    except (ValueError, DatasetExistsError) as e:
+        print(f"lerobot-ghcbc-record: error: {e}", file=sys.stderr)
+        return 2
+    raise_on_sigterm()
+    try:
+        summary = record(cfg)
+    except KeyboardInterrupt:
+        print("lerobot-ghcbc-record: interrupted; nothing was written to --root", file=sys.stderr)
+        return 130
+    print(
+        f"Recorded {summary['episodes']} episodes ({summary['frames']} frames) of {summary['task']} "
+        f"[{summary['action_space']}] to {summary['root']} in {summary['seconds']:.1f} s; "
+        f"seeds tried {summary['seeds_tried']}, failed {summary['seeds_failed']}; "
+        f"{summary['size_mb']:.1f} MB on disk"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""Sorting expert: top-down grasp of the target block, lift, carry over the target box, release."""
+
+import numpy as np
+
+from lerobot_ghcbc.experts.base import (
+    GRIPPER_CLOSED,
+    GRIPPER_OPEN,
+    Waypoint,
+    WaypointExpert,
+    hand_yaw,
+    nearest_equivalent_yaw,
+    quat_yaw,
+    top_down_quat,
+)
+
+GRASP_BELOW_CENTRE = 0.0  # m: pinch point at the block centre, fingertips 4 mm above the tray
+APPROACH_HEIGHT = 0.10  # m above the block centre before descending
+CARRY_HEIGHT = 0.20  # m, pinch height while carrying (block clear of box walls and other blocks)
+RELEASE_CLEARANCE = 0.02  # m between the block's bottom and the box rim at release
+
+
+class SortExpert(WaypointExpert):
+    def waypoints(self, state: dict[str, np.ndarray], ee_pose: np.ndarray) -> list[Waypoint]:
+        block = state["target_block_pos"]
+        half = float(state["target_block_size"][2]) / 2
+        # A cube looks the same every 90 degrees: grasp across the faces nearest the hand's current yaw.
+        yaw = nearest_equivalent_yaw(quat_yaw(state["target_block_quat"]), hand_yaw(ee_pose[3:7]), np.pi / 2)
+        grasp_q = top_down_quat(yaw)
+        grasp = block + np.array([0.0, 0.0, -GRASP_BELOW_CENTRE])
+        box = state["target_box_pos"]
+        release_z = float(state["target_box_height"][0]) + half + RELEASE_CLEARANCE
+        return [
+            Waypoint(grasp + [0, 0, APPROACH_HEIGHT], grasp_q, GRIPPER_OPEN, max_speed=0.5),
+            Waypoint(grasp, grasp_q, GRIPPER_OPEN, max_speed=0.25, pause_s=0.1),
+            Waypoint(grasp, grasp_q, GRIPPER_CLOSED, pause_s=0.35),
+            Waypoint(np.r_[grasp[:2], CARRY_HEIGHT], grasp_q, GRIPPER_CLOSED, max_speed=0.4),
+            Waypoint(np.r_[box[:2], CARRY_HEIGHT], grasp_q, GRIPPER_CLOSED, max_speed=0.5),
+            Waypoint(np.r_[box[:2], release_z], grasp_q, GRIPPER_CLOSED, max_speed=0.3, pause_s=0.1),
+            Waypoint(np.r_[box[:2], release_z], grasp_q, GRIPPER_OPEN, pause_s=0.5),
+            Waypoint(np.r_[box[:2], CARRY_HEIGHT], grasp_q, GRIPPER_OPEN, max_speed=0.4),
+        ]
