@@ -128,7 +128,7 @@ class GHCBCPolicy(PreTrainedPolicy):
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
-        """Chunk (B, chunk_size, A) for the current observation and history; no state change."""
+        """Chunk (B, chunk_size, A) for the current observation and history (FIFOs unchanged)."""
         self.eval()
         inputs, _ = self.build_inference_inputs(batch)
         return self.model(inputs)[0]
