@@ -33,24 +33,13 @@ class SortTask(Task):
         self.target_box = int(rng.integers(2))
         self.set_mocap_pose(data, "tray", np.r_[BLOCK_AREA_CENTRE, 0.0], yaw_quat_wxyz(0.0))
 
-        blocks: list[np.ndarray] = []
-        while len(blocks) < 3:  # rejection sampling: a few tries at most for 3 blocks in 250 mm
-            xy = BLOCK_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * (BLOCK_AREA - BLOCK_SIZE)
-            if all(np.linalg.norm(xy - b) >= 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP for b in blocks):
-                blocks.append(xy)
+        blocks = self._sample_apart(rng, BLOCK_AREA_CENTRE, BLOCK_AREA - BLOCK_SIZE, 3, 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP)
         for i, xy in enumerate(blocks):
             z = 0.004 + BLOCK_SIZE / 2  # resting on the tray plate
             self.set_free_pose(data, f"block_{i}", np.r_[xy, z], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
             self.model.geom(f"block_{i}").rgba = COLOURS[colours[block_colours[i]]]
 
-        boxes: list[np.ndarray] = []
-        while len(boxes) < 2:
-            xy = BOX_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * BOX_AREA
-            clear_of_tray = np.linalg.norm(np.maximum(np.abs(xy - BLOCK_AREA_CENTRE) - TRAY_HALF, 0.0))
-            if clear_of_tray >= _BOX_RADIUS + 0.01 and all(
-                np.linalg.norm(xy - b) >= 2 * _BOX_RADIUS + 0.01 for b in boxes
-            ):
-                boxes.append(xy)
+        boxes = self._sample_apart(rng, BOX_AREA_CENTRE, BOX_AREA, 2, 2 * _BOX_RADIUS + 0.01, avoid_tray=True)
         for i, xy in enumerate(boxes):
             self.set_mocap_pose(data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2)))
             rgba = COLOURS[colours[box_colours[i]]]
@@ -59,6 +48,19 @@ class SortTask(Task):
         self.block_colour = colours[block_colours[self.target_block]]
         self.box_colour = colours[box_colours[self.target_box]]
         self.description = f"put the {self.block_colour} block in the {self.box_colour} box"
+
+    @staticmethod
+    def _sample_apart(
+        rng: np.random.Generator, centre: np.ndarray, side: float, n: int, min_dist: float, avoid_tray: bool = False
+    ) -> np.ndarray:
+        """n centres uniform in a square, pairwise >= min_dist apart (bounding circles, so any yaw is
+        collision-free); the whole set is redrawn on failure so the loop cannot get stuck."""
+        while True:
+            xy = centre + rng.uniform(-0.5, 0.5, (n, 2)) * side
+            dists = np.linalg.norm(xy[:, None] - xy[None], axis=-1)[np.triu_indices(n, 1)]
+            clear = np.linalg.norm(np.maximum(np.abs(xy - BLOCK_AREA_CENTRE) - TRAY_HALF, 0.0), axis=1)
+            if np.all(dists >= min_dist) and (not avoid_tray or np.all(clear >= min_dist / 2)):
+                return xy
 
     def block_in_box(self, data: mujoco.MjData, block: int, box: int) -> bool:
         """Block centre inside the box's inner volume, below the rim."""
