@@ -94,8 +94,8 @@ class SawyerEnv(gym.Env):
             low = np.r_[EE_LOW, -np.ones(4), 0.0].astype(np.float32)
             high = np.r_[EE_HIGH, np.ones(4), 1.0].astype(np.float32)
         self.action_space = spaces.Box(low, high, dtype=np.float32)
-        pose_low = np.r_[np.full(3, -np.inf), -np.ones(4), 0.0].astype(np.float32)
-        pose_high = np.r_[np.full(3, np.inf), np.ones(4), 1.0].astype(np.float32)
+        pose_low = np.r_[np.full(3, -2.0), -np.ones(4), 0.0].astype(np.float32)
+        pose_high = np.r_[np.full(3, 2.0), np.ones(4), 1.0].astype(np.float32)
         self.observation_space = spaces.Dict(
             {
                 "pixels": spaces.Dict(
