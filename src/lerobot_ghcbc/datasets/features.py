@@ -37,7 +37,9 @@ def sawyer_features(action_space: str, use_videos: bool = True) -> dict[str, dic
     """All features of a recorded Sawyer demonstration dataset for `action_space` ("ee_pose" | "joint")."""
     if action_space not in ACTION_SPACES:
         raise ValueError(f"Unknown action space {action_space!r}; choose one of {ACTION_SPACES}")
-    action_names = [*JOINT_NAMES, "gripper_cmd"] if action_space == "joint" else [*EE_POSE_NAMES[:7], "gripper_cmd"]
+    action_names = (
+        [*JOINT_NAMES, "gripper_cmd"] if action_space == "joint" else [*EE_POSE_NAMES[:7], "gripper_cmd"]
+    )
     return {
         OBS_WRIST_IMAGE: {
             "dtype": "video" if use_videos else "image",
@@ -52,7 +54,10 @@ def sawyer_features(action_space: str, use_videos: bool = True) -> dict[str, dic
 
 
 def annotate_episode(
-    action: np.ndarray, state: np.ndarray, ee_pose: np.ndarray | None, gripper_index: int = GRIPPER_ACTION_INDEX
+    action: np.ndarray,
+    state: np.ndarray,
+    ee_pose: np.ndarray | None,
+    gripper_index: int = GRIPPER_ACTION_INDEX,
 ) -> dict[str, np.ndarray]:
     """GHCBC annotations of one episode: (T, A) actions, (T, S) states, (T, P) EE poses or None.
 

@@ -123,7 +123,9 @@ class RecordConfig:
         if self.task not in TASKS:
             raise ValueError(f"Unknown task {self.task!r}; choose one of {', '.join(TASKS)}")
         if self.action_space not in ACTION_SPACES:
-            raise ValueError(f"Unknown action space {self.action_space!r}; choose one of {', '.join(ACTION_SPACES)}")
+            raise ValueError(
+                f"Unknown action space {self.action_space!r}; choose one of {', '.join(ACTION_SPACES)}"
+            )
         if self.images not in IMAGE_MODES:
             raise ValueError(f"Unknown image storage {self.images!r}; choose one of {', '.join(IMAGE_MODES)}")
         if self.num_episodes <= 0:
@@ -226,10 +228,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--num-episodes", type=int, default=50, help="successful episodes to keep")
     p.add_argument("--action-space", default="ee_pose", help=f"one of: {', '.join(ACTION_SPACES)}")
     p.add_argument("--repo-id", default=None, help="default: local/ghcbc_sawyer_<task>_<action-space>")
-    p.add_argument("--seed", type=int, default=0, help="first seed; failed seeds are skipped, next seeds used")
+    p.add_argument(
+        "--seed", type=int, default=0, help="first seed; failed seeds are skipped, next seeds used"
+    )
     p.add_argument("--images", default="video", help=f"wrist image storage, one of: {', '.join(IMAGE_MODES)}")
     p.add_argument("--vcodec", default=DEFAULT_VCODEC, help="video codec (PyAV encoder) for --images video")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --root once the new one is done")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace an existing --root once the new one is done"
+    )
     p.add_argument("--push-to-hub", action="store_true", help="upload with LeRobotDataset.push_to_hub")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p

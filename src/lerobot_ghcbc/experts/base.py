@@ -10,6 +10,7 @@ are v = 1.875 d / T and a = 5.774 d / T².
 """
 
 import abc
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,11 @@ class Waypoint:
     gripper: float  # 0 open, 1 closed
     max_speed: float = 0.4  # m/s, peak linear speed of the segment
     pause_s: float = 0.0  # s to hold still after arriving (let the gripper close, the object settle)
+
+
+def raised(position: np.ndarray, dz: float) -> np.ndarray:
+    """`position` moved up by `dz` m."""
+    return np.asarray(position, dtype=np.float64) + np.array([0.0, 0.0, dz])
 
 
 def min_jerk(tau: np.ndarray) -> np.ndarray:
@@ -111,7 +117,9 @@ class WaypointExpert(abc.ABC):
         """Plan from `env.privileged_state()` (env: the unwrapped `SawyerEnv`) and the first observation."""
         ee_pose = np.asarray(obs["ee_pose"], dtype=np.float64)
         start = Waypoint(ee_pose[:3], ee_pose[3:7], gripper=GRIPPER_OPEN)
-        self._plan = self.trajectory([start, *self.waypoints(env.privileged_state(), ee_pose)], env.control_dt)
+        self._plan = self.trajectory(
+            [start, *self.waypoints(env.privileged_state(), ee_pose)], env.control_dt
+        )
         self._step = 0
 
     def act(self, obs: dict) -> np.ndarray:
@@ -137,13 +145,13 @@ class WaypointExpert(abc.ABC):
     def trajectory(self, waypoints: list[Waypoint], dt: float) -> np.ndarray:
         """(T, 8) float32 EE-pose actions through `waypoints` at control period `dt` (s)."""
         rows = []
-        for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
+        for a, b in itertools.pairwise(waypoints):
             n = max(1, int(np.ceil(self.segment_duration(a, b) / dt)))
             s = min_jerk(np.arange(1, n + 1) / n)
             pos = a.position + s[:, None] * (b.position - a.position)
             quat = slerp(np.asarray(a.quat, float), np.asarray(b.quat, float), s)
             rows.append(np.column_stack([pos, quat, np.full(n, b.gripper)]))
-            hold = int(round(b.pause_s / dt))
+            hold = round(b.pause_s / dt)
             if hold:
                 rows.append(np.repeat(rows[-1][-1:], hold, axis=0))
         return np.concatenate(rows).astype(np.float32)

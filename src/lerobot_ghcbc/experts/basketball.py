@@ -8,6 +8,7 @@ from lerobot_ghcbc.experts.base import (
     Waypoint,
     WaypointExpert,
     hand_yaw,
+    raised,
     top_down_quat,
 )
 
@@ -20,14 +21,14 @@ RELEASE_ABOVE_RIM = 0.06  # m, ball centre above the rim plane at release
 class BasketballExpert(WaypointExpert):
     def waypoints(self, state: dict[str, np.ndarray], ee_pose: np.ndarray) -> list[Waypoint]:
         q = top_down_quat(hand_yaw(ee_pose[3:7]))  # the ball is round: keep the hand's yaw
-        grasp = state["ball_pos"] + np.array([0.0, 0.0, GRASP_ABOVE_CENTRE])
+        grasp = raised(state["ball_pos"], GRASP_ABOVE_CENTRE)
         rim = state["hoop_rim_pos"]
         carry = np.r_[rim[:2], rim[2] + CARRY_ABOVE_RIM]
         release = np.r_[rim[:2], rim[2] + RELEASE_ABOVE_RIM]
         # The home pose hovers near the hoop: first go over the ball at carry height, then straight down.
         return [
             Waypoint(np.r_[grasp[:2], max(carry[2], ee_pose[2])], q, GRIPPER_OPEN, max_speed=0.5),
-            Waypoint(grasp + [0, 0, APPROACH_HEIGHT], q, GRIPPER_OPEN, max_speed=0.5),
+            Waypoint(raised(grasp, APPROACH_HEIGHT), q, GRIPPER_OPEN, max_speed=0.5),
             Waypoint(grasp, q, GRIPPER_OPEN, max_speed=0.25, pause_s=0.1),
             Waypoint(grasp, q, GRIPPER_CLOSED, pause_s=0.35),
             Waypoint(np.r_[grasp[:2], carry[2]], q, GRIPPER_CLOSED, max_speed=0.5),

@@ -2,7 +2,14 @@
 
 import numpy as np
 
-from lerobot_ghcbc.experts.base import GRIPPER_CLOSED, Waypoint, WaypointExpert, hand_yaw, top_down_quat
+from lerobot_ghcbc.experts.base import (
+    GRIPPER_CLOSED,
+    Waypoint,
+    WaypointExpert,
+    hand_yaw,
+    raised,
+    top_down_quat,
+)
 
 FINGERTIP_BELOW_PINCH = 0.02  # m: closed fingertips reach 20 mm past the pinch point (sawyer.xml)
 APPROACH_HEIGHT = 0.06  # m above the cap before the slow press
@@ -12,9 +19,9 @@ PRESS_DEPTH = 0.007  # m the fingertips go below the cap's resting top (success 
 class PushButtonExpert(WaypointExpert):
     def waypoints(self, state: dict[str, np.ndarray], ee_pose: np.ndarray) -> list[Waypoint]:
         q = top_down_quat(hand_yaw(ee_pose[3:7]))  # the button is round: keep the hand's yaw
-        touch = state["button_pos"] + np.array([0.0, 0.0, FINGERTIP_BELOW_PINCH])
+        touch = raised(state["button_pos"], FINGERTIP_BELOW_PINCH)
         return [
-            Waypoint(touch + [0, 0, APPROACH_HEIGHT], q, GRIPPER_CLOSED, max_speed=0.5),
-            Waypoint(touch - [0, 0, PRESS_DEPTH], q, GRIPPER_CLOSED, max_speed=0.15, pause_s=0.3),
-            Waypoint(touch + [0, 0, APPROACH_HEIGHT], q, GRIPPER_CLOSED, max_speed=0.4),
+            Waypoint(raised(touch, APPROACH_HEIGHT), q, GRIPPER_CLOSED, max_speed=0.5),
+            Waypoint(raised(touch, -PRESS_DEPTH), q, GRIPPER_CLOSED, max_speed=0.15, pause_s=0.3),
+            Waypoint(raised(touch, APPROACH_HEIGHT), q, GRIPPER_CLOSED, max_speed=0.4),
         ]

@@ -10,10 +10,10 @@ from lerobot_ghcbc.experts.base import (
     hand_yaw,
     nearest_equivalent_yaw,
     quat_yaw,
+    raised,
     top_down_quat,
 )
 
-GRASP_BELOW_CENTRE = 0.0  # m: pinch point at the block centre, fingertips 4 mm above the tray
 APPROACH_HEIGHT = 0.10  # m above the block centre before descending
 CARRY_HEIGHT = 0.20  # m, pinch height while carrying (block clear of box walls and other blocks)
 RELEASE_CLEARANCE = 0.02  # m between the block's bottom and the box rim at release
@@ -26,11 +26,11 @@ class SortExpert(WaypointExpert):
         # A cube looks the same every 90 degrees: grasp across the faces nearest the hand's current yaw.
         yaw = nearest_equivalent_yaw(quat_yaw(state["target_block_quat"]), hand_yaw(ee_pose[3:7]), np.pi / 2)
         grasp_q = top_down_quat(yaw)
-        grasp = block + np.array([0.0, 0.0, -GRASP_BELOW_CENTRE])
+        grasp = block  # pinch point at the block centre: fingertips 4 mm above the tray
         box = state["target_box_pos"]
         release_z = float(state["target_box_height"][0]) + half + RELEASE_CLEARANCE
         return [
-            Waypoint(grasp + [0, 0, APPROACH_HEIGHT], grasp_q, GRIPPER_OPEN, max_speed=0.5),
+            Waypoint(raised(grasp, APPROACH_HEIGHT), grasp_q, GRIPPER_OPEN, max_speed=0.5),
             Waypoint(grasp, grasp_q, GRIPPER_OPEN, max_speed=0.25, pause_s=0.1),
             Waypoint(grasp, grasp_q, GRIPPER_CLOSED, pause_s=0.35),
             Waypoint(np.r_[grasp[:2], CARRY_HEIGHT], grasp_q, GRIPPER_CLOSED, max_speed=0.4),
