@@ -31,7 +31,9 @@ def compute_annotations(
             raise ValueError(f"Feature {key!r} not in the dataset; it has {sorted(dataset.meta.features)}")
     action_dim = dataset.meta.features[action_key]["shape"][0]
     if not -action_dim <= gripper_index < action_dim:
-        raise ValueError(f"--gripper-index {gripper_index} is out of range for {action_key!r} of {action_dim} channels")
+        raise ValueError(
+            f"--gripper-index {gripper_index} is out of range for {action_key!r} of {action_dim} channels"
+        )
     keys = ["index", "episode_index", action_key, state_key] + ([ee_pose_key] if ee_pose_key else [])
     # Only the low-dimensional columns: no image is decoded.
     columns = dataset.hf_dataset.select_columns(keys).with_format("numpy")[:]
@@ -97,9 +99,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--output-repo-id", default=None, help="default: the source repo id")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --output-root")
     p.add_argument("--action-key", default=ACTION, help="feature holding the gripper command")
-    p.add_argument("--gripper-index", type=int, default=GRIPPER_ACTION_INDEX, help="gripper channel of the action")
+    p.add_argument(
+        "--gripper-index", type=int, default=GRIPPER_ACTION_INDEX, help="gripper channel of the action"
+    )
     p.add_argument("--state-key", default=OBS_STATE, help="joint pose feature (reference_state)")
-    p.add_argument("--ee-pose-key", default=OBS_EE_POSE, help="EE pose feature; 'none' to skip reference_ee_pose")
+    p.add_argument(
+        "--ee-pose-key", default=OBS_EE_POSE, help="EE pose feature; 'none' to skip reference_ee_pose"
+    )
     args = p.parse_args(argv)
     try:
         out = annotate_dataset(

@@ -145,13 +145,17 @@ class WaypointExpert(abc.ABC):
     def trajectory(self, waypoints: list[Waypoint], dt: float) -> np.ndarray:
         """(T, 8) float32 EE-pose actions through `waypoints` at control period `dt` (s)."""
         rows = []
+        q_a = np.asarray(waypoints[0].quat, dtype=np.float64)
         for a, b in itertools.pairwise(waypoints):
+            # Keep every quaternion in the hemisphere of the previous one: the action stream never flips sign.
+            q_b = np.asarray(b.quat, dtype=np.float64)
+            q_b = -q_b if np.dot(q_a, q_b) < 0 else q_b
             n = max(1, int(np.ceil(self.segment_duration(a, b) / dt)))
             s = min_jerk(np.arange(1, n + 1) / n)
             pos = a.position + s[:, None] * (b.position - a.position)
-            quat = slerp(np.asarray(a.quat, float), np.asarray(b.quat, float), s)
-            rows.append(np.column_stack([pos, quat, np.full(n, b.gripper)]))
+            rows.append(np.column_stack([pos, slerp(q_a, q_b, s), np.full(n, b.gripper)]))
             hold = round(b.pause_s / dt)
             if hold:
                 rows.append(np.repeat(rows[-1][-1:], hold, axis=0))
+            q_a = q_b
         return np.concatenate(rows).astype(np.float32)
