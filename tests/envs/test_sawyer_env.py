@@ -158,3 +158,11 @@ def test_truncation_at_step_limit(make) -> None:
     _, info = env.reset(seed=0)
     truncated = [env.step(info["joint_action"])[3] for _ in range(3)]
     assert truncated == [False, False, True] and env._max_episode_steps == 3
+
+
+def test_shadows_lighting_switches_lights(make) -> None:
+    default, shadows = make(task="basketball", lighting="default"), make(task="basketball", lighting="shadows")
+    assert default.model.light_active.tolist() == [1, 0, 0, 0]
+    assert shadows.model.light_active.tolist() == [0, 1, 1, 1]
+    img_d, img_s = default.reset(seed=0)[0]["pixels"]["wrist"], shadows.reset(seed=0)[0]["pixels"]["wrist"]
+    assert np.abs(img_d.astype(int) - img_s.astype(int)).mean() > 5

@@ -193,9 +193,13 @@ class SawyerEnv(gym.Env):
 
     def _apply_lighting(self) -> None:
         shadows = self.lighting == "shadows"
-        self.model.light("main").active = not shadows
+        # Index the arrays: assigning to the named accessor's attribute does not write through.
+        self.model.light_active[self.model.light("main").id] = not shadows
         for i in range(3):
-            self.model.light(f"shadow_{i}").active = shadows
+            self.model.light_active[self.model.light(f"shadow_{i}").id] = shadows
+        if shadows:  # a dimmer headlight, so the three lights and their shadows dominate
+            self.model.vis.headlight.ambient[:] = 0.15
+            self.model.vis.headlight.diffuse[:] = 0.1
 
     def _observation(self) -> dict[str, Any]:
         if self._wrist_renderer is None:
