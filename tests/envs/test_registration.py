@@ -52,7 +52,7 @@ def test_make_env_with_two_async_workers() -> None:
         action = np.stack([obs["ee_pose"][i] for i in range(2)])
         action[:, 7] = 0.0
         for _ in range(4):
-            obs, reward, terminated, truncated, info = vec.step(action)
+            obs, _, _, truncated, info = vec.step(action)
         assert truncated.all() and info["is_success"].shape == (2,)
     finally:
         vec.close()

@@ -7,7 +7,7 @@ pytest.importorskip("mujoco")
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils.env_checker import check_env
-from helpers import grasp_yaw, move, top_down_quat
+from helpers import grasp_yaw, top_down_quat
 
 from lerobot_ghcbc.constants import ACTION_SPACES, GYM_NAMESPACE, TASKS
 from lerobot_ghcbc.envs.sawyer_env import HOME_Q, SawyerEnv
@@ -57,9 +57,11 @@ def test_reset_is_deterministic(make) -> None:
     np.testing.assert_array_equal(a.data.qpos, b.data.qpos)
     np.testing.assert_array_equal(obs_a["pixels"]["wrist"], obs_b["pixels"]["wrist"])
     assert a.task_description == b.task_description
-    obs_c, _ = b.reset(seed=8)
+    b.reset(seed=8)
     assert not np.array_equal(a.data.qpos, b.data.qpos)
-    action = np.r_[obs_a["ee_pose"][:3] + [0.05, 0, -0.05], obs_a["ee_pose"][3:7], 1.0].astype(np.float32)
+    action = np.r_[obs_a["ee_pose"][:3] + np.array([0.05, 0, -0.05]), obs_a["ee_pose"][3:7], 1.0].astype(
+        np.float32
+    )
     b.reset(seed=7)
     for _ in range(5):
         obs_a = a.step(action)[0]
@@ -69,7 +71,8 @@ def test_reset_is_deterministic(make) -> None:
 
 
 @pytest.mark.parametrize(
-    ("offset", "yaw_deg"), [((0.0, 0.0, -0.3), 100.0), ((-0.15, -0.25, -0.2), 60.0), ((0.1, 0.2, -0.25), 150.0)]
+    ("offset", "yaw_deg"),
+    [((0.0, 0.0, -0.3), 100.0), ((-0.15, -0.25, -0.2), 60.0), ((0.1, 0.2, -0.25), 150.0)],
 )
 def test_ik_tracks_reachable_targets(make, offset, yaw_deg) -> None:
     env = make(task="push_button")
@@ -97,7 +100,12 @@ def _scripted_grasp_lift(env: SawyerEnv, seed: int) -> tuple[list[np.ndarray], n
     state = env.privileged_state()
     block, quat = state["target_block_pos"], top_down_quat(grasp_yaw(state["target_block_quat"]))
     joint_actions: list[np.ndarray] = []
-    for pos, grip, steps in ((block + [0, 0, 0.12], 0, 20), (block, 0, 15), (block, 1, 10), (block + [0, 0, 0.2], 1, 20)):
+    for pos, grip, steps in (
+        (block + np.array([0, 0, 0.12]), 0, 20),
+        (block, 0, 15),
+        (block, 1, 10),
+        (block + np.array([0, 0, 0.2]), 1, 20),
+    ):
         start = env.ee_pose()[:3]
         for s in range(1, steps + 1):
             info = env.step(np.r_[start + (pos - start) * s / steps, quat, grip].astype(np.float32))[4]
@@ -149,7 +157,9 @@ def test_out_of_range_actions_are_clipped(make) -> None:
     np.testing.assert_array_equal(info["joint_action"], env.action_space.high)
     env_ee = make(task="sort", action_space="ee_pose")
     env_ee.reset(seed=0)
-    info = env_ee.step(np.r_[0.6, 0.1, 0.3, 0, 2, 0, 0, -3].astype(np.float32))[4]  # quat normalised, grip -> 0
+    info = env_ee.step(np.r_[0.6, 0.1, 0.3, 0, 2, 0, 0, -3].astype(np.float32))[
+        4
+    ]  # quat normalised, grip -> 0
     assert info["joint_action"][7] == 0.0 and info["ik_position_error"] < 1e-3
 
 
@@ -161,7 +171,10 @@ def test_truncation_at_step_limit(make) -> None:
 
 
 def test_shadows_lighting_switches_lights(make) -> None:
-    default, shadows = make(task="basketball", lighting="default"), make(task="basketball", lighting="shadows")
+    default, shadows = (
+        make(task="basketball", lighting="default"),
+        make(task="basketball", lighting="shadows"),
+    )
     assert default.model.light_active.tolist() == [1, 0, 0, 0]
     assert shadows.model.light_active.tolist() == [0, 1, 1, 1]
     img_d, img_s = default.reset(seed=0)[0]["pixels"]["wrist"], shadows.reset(seed=0)[0]["pixels"]["wrist"]

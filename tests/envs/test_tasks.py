@@ -2,8 +2,9 @@
 
 import pytest
 
-mujoco = pytest.importorskip("mujoco")
+pytest.importorskip("mujoco")
 
+import mujoco
 import numpy as np
 
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
@@ -36,18 +37,23 @@ def test_sort_success_only_in_target_box(env_for, seed: int) -> None:
     task = env._task
     assert not task.is_success(env.data)
     wrong_box = 1 - task.target_box
-    _place_block(env, task.target_block, env.data.body(f"box_{wrong_box}").xpos + [0, 0, 0.025])
+    _place_block(env, task.target_block, env.data.body(f"box_{wrong_box}").xpos + np.array([0, 0, 0.025]))
     assert not task.is_success(env.data)
-    _place_block(env, task.target_block, env.data.body(f"box_{task.target_box}").xpos + [0, 0, 0.025])
+    _place_block(
+        env, task.target_block, env.data.body(f"box_{task.target_box}").xpos + np.array([0, 0, 0.025])
+    )
     assert task.is_success(env.data)
-    assert f"{task.block_colour} block" in env.task_description and f"{task.box_colour} box" in env.task_description
+    assert (
+        f"{task.block_colour} block" in env.task_description
+        and f"{task.box_colour} box" in env.task_description
+    )
 
 
 def test_sort_distractor_in_target_box_is_no_success(env_for) -> None:
     env = env_for("sort")
     task = env._task
     distractor = (task.target_block + 1) % 3
-    _place_block(env, distractor, env.data.body(f"box_{task.target_box}").xpos + [0, 0, 0.025])
+    _place_block(env, distractor, env.data.body(f"box_{task.target_box}").xpos + np.array([0, 0, 0.025]))
     assert not task.is_success(env.data)
 
 
@@ -76,11 +82,11 @@ def test_ball_in_hoop_success_and_beside_no(env_for) -> None:
     env = env_for("basketball", seed=4)
     rim = env.privileged_state()["hoop_rim_pos"]
     assert not env._task.is_success(env.data)
-    env._task.set_free_pose(env.data, "ball", rim + [0.15, 0.0, -0.05], np.array([1.0, 0, 0, 0]))
+    env._task.set_free_pose(env.data, "ball", rim + np.array([0.15, 0.0, -0.05]), np.array([1.0, 0, 0, 0]))
     mujoco.mj_forward(env.model, env.data)
     assert not env._task.is_success(env.data)
     # Dropped just above the rim, the ball falls into the net and stays in the success volume.
-    env._task.set_free_pose(env.data, "ball", rim + [0.0, 0.0, 0.03], np.array([1.0, 0, 0, 0]))
+    env._task.set_free_pose(env.data, "ball", rim + np.array([0.0, 0.0, 0.03]), np.array([1.0, 0, 0, 0]))
     mujoco.mj_forward(env.model, env.data)
     hold = env.data.qpos[env._arm_qpos].astype(np.float32)
     terminated = [env.step(np.r_[hold, 0.0].astype(np.float32))[2] for _ in range(20)]

@@ -68,7 +68,9 @@ class SawyerEnvConfig(EnvConfig):
         if self.task not in TASKS:
             raise ValueError(f"env.task={self.task!r} is unknown; valid choices: {list(TASKS)}")
         if self.action_space not in ACTION_SPACES:
-            raise ValueError(f"env.action_space={self.action_space!r} is unknown; valid choices: {list(ACTION_SPACES)}")
+            raise ValueError(
+                f"env.action_space={self.action_space!r} is unknown; valid choices: {list(ACTION_SPACES)}"
+            )
         if self.fps != 20:
             raise ValueError("env.fps is fixed at 20 (the env's control rate, dt = 0.05 s); leave it at 20")
 
@@ -89,7 +91,9 @@ class SawyerEnvConfig(EnvConfig):
             "render_mode": "rgb_array",
         }
 
-    def create_envs(self, n_envs: int, use_async_envs: bool = False) -> dict[str, dict[int, gym.vector.VectorEnv]]:
+    def create_envs(
+        self, n_envs: int, use_async_envs: bool = False
+    ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
         """``{ENV_TYPE: {0: VectorEnv}}`` like the stock method, with a picklable env factory."""
         from functools import partial
 
@@ -97,7 +101,9 @@ class SawyerEnvConfig(EnvConfig):
 
         env_fns = [partial(_make_env, self.task, self.gym_kwargs) for _ in range(n_envs)]
         if use_async_envs and n_envs > 1:
-            vec = gym.vector.AsyncVectorEnv(env_fns, autoreset_mode=AutoresetMode.SAME_STEP, context="forkserver")
+            vec = gym.vector.AsyncVectorEnv(
+                env_fns, autoreset_mode=AutoresetMode.SAME_STEP, context="forkserver"
+            )
         else:
             vec = gym.vector.SyncVectorEnv(env_fns, autoreset_mode=AutoresetMode.SAME_STEP)
         return {self.type: {0: vec}}

@@ -33,7 +33,9 @@ def main(argv: list[str] | None = None) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(TASKS), 2 * len(args.seeds), figsize=(3.2 * len(args.seeds) * 2, 2.6 * len(TASKS)))
+    fig, axes = plt.subplots(
+        len(TASKS), 2 * len(args.seeds), figsize=(3.2 * len(args.seeds) * 2, 2.6 * len(TASKS))
+    )
     for row, task in enumerate(TASKS):
         for k, seed in enumerate(args.seeds):
             external, wrist, text = render_cells(task, seed, args.lighting)

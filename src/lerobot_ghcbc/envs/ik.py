@@ -32,7 +32,9 @@ class SawyerIK:
         path = files("lerobot_ghcbc.sawyer_mjcf") / "sawyer.xml"
         self.model = mujoco.MjModel.from_xml_path(str(path))
         self.configuration = mink.Configuration(self.model)
-        self.frame_task = mink.FrameTask(TCP_SITE, "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-3)
+        self.frame_task = mink.FrameTask(
+            TCP_SITE, "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-3
+        )
         # A weak pull to the home posture resolves the 7-DoF arm's redundancy repeatably.
         self.posture_task = mink.PostureTask(self.model, cost=posture_cost)
         q_home = np.zeros(self.model.nq)
@@ -41,12 +43,16 @@ class SawyerIK:
         self.limits = [mink.ConfigurationLimit(self.model)]  # prebuilt: mink rebuilds it per call if None
         self.max_iters, self.pos_tol, self.rot_tol = max_iters, pos_tol, rot_tol
 
-    def solve(self, q_arm: np.ndarray, pos: np.ndarray, quat_wxyz: np.ndarray) -> tuple[np.ndarray, float, float]:
+    def solve(
+        self, q_arm: np.ndarray, pos: np.ndarray, quat_wxyz: np.ndarray
+    ) -> tuple[np.ndarray, float, float]:
         """Joint targets (7,) reaching the TCP pose, and the residual position (m) / rotation (rad) error."""
         q = np.zeros(self.model.nq)
         q[:7] = q_arm
         self.configuration.update(q)
-        target = mink.SE3.from_rotation_and_translation(mink.SO3(np.asarray(quat_wxyz, float)), np.asarray(pos, float))
+        target = mink.SE3.from_rotation_and_translation(
+            mink.SO3(np.asarray(quat_wxyz, float)), np.asarray(pos, float)
+        )
         self.frame_task.set_target(target)
         pos_err, rot_err = self._errors(target)
         for _ in range(self.max_iters):
@@ -54,7 +60,12 @@ class SawyerIK:
                 break
             # dt = 1 turns the velocity QP into a Gauss-Newton step on the pose error.
             vel = mink.solve_ik(
-                self.configuration, [self.frame_task, self.posture_task], 1.0, "daqp", damping=1e-6, limits=self.limits
+                self.configuration,
+                [self.frame_task, self.posture_task],
+                1.0,
+                "daqp",
+                damping=1e-6,
+                limits=self.limits,
             )
             self.configuration.integrate_inplace(vel, 1.0)
             pos_err, rot_err = self._errors(target)

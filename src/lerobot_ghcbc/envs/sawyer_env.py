@@ -79,7 +79,9 @@ class SawyerEnv(gym.Env):
         self._apply_lighting()
         self._task = TASK_CLASSES[task](self.model)
         self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS])
-        self._finger_qpos = np.array([self.model.joint(f).qposadr[0] for f in ("left_finger", "right_finger")])
+        self._finger_qpos = np.array(
+            [self.model.joint(f).qposadr[0] for f in ("left_finger", "right_finger")]
+        )
         self._home_key = self.model.key("home").id
         self._ik = SawyerIK(HOME_Q) if action_space == "ee_pose" else None
         self._wrist_renderer: mujoco.Renderer | None = None  # created on first render (worker-safe)
@@ -98,9 +100,7 @@ class SawyerEnv(gym.Env):
         pose_high = np.r_[np.full(3, 2.0), np.ones(4), 1.0].astype(np.float32)
         self.observation_space = spaces.Dict(
             {
-                "pixels": spaces.Dict(
-                    {WRIST_CAMERA: spaces.Box(0, 255, (*WRIST_SHAPE, 3), dtype=np.uint8)}
-                ),
+                "pixels": spaces.Dict({WRIST_CAMERA: spaces.Box(0, 255, (*WRIST_SHAPE, 3), dtype=np.uint8)}),
                 "agent_pos": spaces.Box(
                     np.r_[jnt_range[:, 0], 0.0].astype(np.float32),
                     np.r_[jnt_range[:, 1], 1.0].astype(np.float32),
@@ -131,7 +131,9 @@ class SawyerEnv(gym.Env):
         else:
             quat_xyzw = action[3:7].astype(np.float64)
             q, pos_err, rot_err = self._ik.solve(
-                self.data.qpos[self._arm_qpos], action[:3], np.r_[quat_xyzw[3], quat_xyzw[:3]] / np.linalg.norm(quat_xyzw)
+                self.data.qpos[self._arm_qpos],
+                action[:3],
+                np.r_[quat_xyzw[3], quat_xyzw[:3]] / np.linalg.norm(quat_xyzw),
             )
             joint_action = np.r_[q, action[7]].astype(np.float32)
         # Both action spaces end here, in float32, so a joint-space replay of info["joint_action"]
@@ -179,7 +181,9 @@ class SawyerEnv(gym.Env):
     def _validate(self, action: np.ndarray) -> np.ndarray:
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (8,):
-            raise ValueError(f"action must have shape (8,) for action_space={self.action_space_name!r}, got {a.shape}")
+            raise ValueError(
+                f"action must have shape (8,) for action_space={self.action_space_name!r}, got {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action of shape (8,) contains NaN or inf: {a}")
         if self._ik is not None:
@@ -212,7 +216,9 @@ class SawyerEnv(gym.Env):
             "ee_pose": np.r_[self.ee_pose(), gripper].astype(np.float32),
         }
 
-    def _info(self, joint_action: np.ndarray, pos_err: float, rot_err: float, success: bool) -> dict[str, Any]:
+    def _info(
+        self, joint_action: np.ndarray, pos_err: float, rot_err: float, success: bool
+    ) -> dict[str, Any]:
         return {
             "is_success": bool(success),
             "joint_action": np.asarray(joint_action, dtype=np.float32),

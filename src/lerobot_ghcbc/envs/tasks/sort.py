@@ -33,7 +33,9 @@ class SortTask(Task):
         self.target_box = int(rng.integers(2))
         self.set_mocap_pose(data, "tray", np.r_[BLOCK_AREA_CENTRE, 0.0], yaw_quat_wxyz(0.0))
 
-        blocks = self._sample_apart(rng, BLOCK_AREA_CENTRE, BLOCK_AREA - BLOCK_SIZE, 3, 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP)
+        blocks = self._sample_apart(
+            rng, BLOCK_AREA_CENTRE, BLOCK_AREA - BLOCK_SIZE, 3, 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP
+        )
         for i, xy in enumerate(blocks):
             z = 0.004 + BLOCK_SIZE / 2  # resting on the tray plate
             self.set_free_pose(data, f"block_{i}", np.r_[xy, z], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
@@ -41,7 +43,9 @@ class SortTask(Task):
 
         boxes = self._sample_apart(rng, BOX_AREA_CENTRE, BOX_AREA, 2, 2 * _BOX_RADIUS + 0.01, avoid_tray=True)
         for i, xy in enumerate(boxes):
-            self.set_mocap_pose(data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2)))
+            self.set_mocap_pose(
+                data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2))
+            )
             rgba = COLOURS[colours[box_colours[i]]]
             for part in ("floor", "wall_px", "wall_nx", "wall_py", "wall_ny"):
                 self.model.geom(f"box_{i}_{part}").rgba = rgba
@@ -51,7 +55,12 @@ class SortTask(Task):
 
     @staticmethod
     def _sample_apart(
-        rng: np.random.Generator, centre: np.ndarray, side: float, n: int, min_dist: float, avoid_tray: bool = False
+        rng: np.random.Generator,
+        centre: np.ndarray,
+        side: float,
+        n: int,
+        min_dist: float,
+        avoid_tray: bool = False,
     ) -> np.ndarray:
         """n centres uniform in a square, pairwise >= min_dist apart (bounding circles, so any yaw is
         collision-free); the whole set is redrawn on failure so the loop cannot get stuck."""
