@@ -8,7 +8,7 @@
   <visual>
     <!-- Small offscreen buffer: the external view for videos is 240 x 320. -->
     <global offwidth="320" offheight="240" azimuth="200" elevation="-30"/>
-    <quality shadowsize="1024" offsamples="0"/>
+    <quality shadowsize="512" offsamples="0"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
     <map znear="0.01"/>
   </visual>

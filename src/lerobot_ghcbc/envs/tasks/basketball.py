@@ -10,7 +10,7 @@ from lerobot_ghcbc.envs.tasks.base import Task, wxyz_to_xyzw, yaw_quat_wxyz
 BALL_RADIUS = 0.0225  # m (45 mm ball)
 BALL_AREA_CENTRE = np.array([0.55, -0.05])
 BALL_AREA = 0.2  # m, square side
-HOOP_BASE = np.array([0.78, 0.24, 0.0])
+HOOP_BASE = np.array([0.92, 0.22, 0.0])
 HOOP_YAW_RANGE = np.pi / 4  # paper: base rotation randomised +-pi/4
 RIM_RADIUS = 0.06  # m, centre line of the rim tube
 SUCCESS_DEPTH = 0.10  # m: success volume = cylinder of RIM_RADIUS from the rim plane down this far
