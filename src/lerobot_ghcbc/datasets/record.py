@@ -10,6 +10,7 @@ import argparse
 import itertools
 import json
 import logging
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -244,6 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
+    os.environ.setdefault("SVT_LOG", "1")  # SVT-AV1 prints its config banner for every episode otherwise
     try:
         cfg = RecordConfig(
             task=args.task,
