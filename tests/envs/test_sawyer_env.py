@@ -6,8 +6,8 @@ pytest.importorskip("mujoco")
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.utils.env_checker import check_env
 from env_helpers import grasp_yaw, top_down_quat
+from gymnasium.utils.env_checker import check_env
 
 from lerobot_ghcbc.constants import ACTION_SPACES, GYM_NAMESPACE, TASKS
 from lerobot_ghcbc.envs.sawyer_env import HOME_Q, SawyerEnv
