@@ -80,3 +80,27 @@ def test_expert_succeeds_smoothly(task):
         quats = np.stack(actions)[:, 3:7]
         assert np.all(np.sum(quats[1:] * quats[:-1], axis=1) > 0.99)  # continuous, no sign flips
     env.close()
+
+
+@pytest.mark.parametrize("task", ["sort", "push_button", "basketball"])
+def test_observed_ee_quaternion_never_flips_sign(task):
+    """ee_pose[3:7] is signed into the home orientation's hemisphere: continuous through top-down grasps."""
+    pytest.importorskip("mujoco")
+    from lerobot_ghcbc.envs.sawyer_env import HOME_EE_QUAT, SawyerEnv
+
+    env = SawyerEnv(task=task, action_space="ee_pose", render_mode="rgb_array", max_episode_steps=300)
+    expert = make_expert(task)
+    obs, _ = env.reset(seed=SEEDS[0])
+    expert.reset(env, obs)
+    quats = [obs["ee_pose"][3:7]]
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, _ = env.step(expert.act(obs))
+        quats.append(obs["ee_pose"][3:7])
+    env.close()
+    quats = np.stack(quats).astype(np.float64)
+    np.testing.assert_allclose(np.linalg.norm(quats, axis=1), 1.0, atol=1e-5)
+    assert np.all(np.sum(quats[1:] * quats[:-1], axis=1) > 0)  # no sign flips between steps
+    assert np.all(quats @ HOME_EE_QUAT > 0)  # all in the home hemisphere
+    # The old w >= 0 rule would have flipped here: the hand points down, so w ~ 0.
+    assert np.abs(quats[:, 3]).min() < 0.05

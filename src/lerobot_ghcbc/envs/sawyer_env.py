@@ -26,6 +26,10 @@ STEP_LIMITS: dict[str, int] = {name: cls.step_limit for name, cls in TASK_CLASSE
 LIGHTINGS = ("default", "shadows")
 CONTROL_DT = 0.05  # s, 20 Hz
 HOME_Q = np.deg2rad([0.0, -60.0, 0.0, 60.0, 0.0, 90.0, 0.0])  # paper's initial posture
+# TCP orientation at HOME_Q (x, y, z, w): pointing down, rotated pi about the horizontal axis at -85 deg.
+# Observed EE quaternions are signed into its hemisphere (`canonical_quat`); w ~ 0 here, so a w >= 0
+# rule would flip the sign back and forth during top-down grasps.
+HOME_EE_QUAT = np.array([np.sin(np.deg2rad(5.0)), -np.cos(np.deg2rad(5.0)), 0.0, 0.0])
 FINGER_STROKE = 0.045  # m per finger; gripper command 1 -> both fingers at the full stroke
 WRIST_SHAPE = (120, 160)  # (height, width)
 RENDER_SHAPE = (240, 320)
@@ -167,11 +171,11 @@ class SawyerEnv(gym.Env):
         return {k: np.asarray(v, dtype=np.float64) for k, v in self._task.privileged_state(self.data).items()}
 
     def ee_pose(self) -> np.ndarray:
-        """TCP xyz + quat (x y z w, w >= 0), float64 (7,)."""
+        """TCP xyz + quat (x y z w, in the hemisphere of HOME_EE_QUAT), float64 (7,)."""
         site = self.data.site(TCP_SITE)
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, site.xmat)
-        return np.r_[site.xpos, wxyz_to_xyzw(quat)]
+        return np.r_[site.xpos, wxyz_to_xyzw(quat, HOME_EE_QUAT)]
 
     def gripper_state(self) -> float:
         """Mean finger closure in [0, 1] (0 open, 1 fully closed; ~0.56 on a 40 mm cube)."""

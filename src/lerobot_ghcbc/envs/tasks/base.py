@@ -25,10 +25,24 @@ def yaw_quat_wxyz(yaw: float) -> np.ndarray:
     return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
 
 
-def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
-    """MuJoCo (w, x, y, z) -> our public (x, y, z, w), canonical sign w >= 0."""
-    out = np.array([q[1], q[2], q[3], q[0]], dtype=np.float64)
-    return -out if out[3] < 0 else out
+IDENTITY_QUAT = np.array([0.0, 0.0, 0.0, 1.0])  # (x, y, z, w)
+
+
+def canonical_quat(q_xyzw: np.ndarray, reference: np.ndarray = IDENTITY_QUAT) -> np.ndarray:
+    """The sign of ``q`` (x, y, z, w) in the hemisphere of ``reference``: ``-q if dot(q, reference) < 0``.
+
+    q and -q are the same rotation; every quaternion the env reports goes through this one rule.
+    With the identity reference it is ``w >= 0`` (object poses, which only turn about z); the
+    end effector uses its home orientation (``sawyer_env.HOME_EE_QUAT``), whose hemisphere boundary
+    none of the tasks' hand poses come near, so observed EE quaternions never flip sign.
+    """
+    q = np.asarray(q_xyzw, dtype=np.float64)
+    return -q if float(np.dot(q, reference)) < 0.0 else q.copy()
+
+
+def wxyz_to_xyzw(q: np.ndarray, reference: np.ndarray = IDENTITY_QUAT) -> np.ndarray:
+    """MuJoCo (w, x, y, z) -> our public (x, y, z, w), sign canonicalised by `canonical_quat`."""
+    return canonical_quat(np.array([q[1], q[2], q[3], q[0]], dtype=np.float64), reference)
 
 
 class Task(abc.ABC):
