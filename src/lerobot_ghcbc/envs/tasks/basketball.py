@@ -19,7 +19,7 @@ SUCCESS_DEPTH = 0.10  # m: success volume = cylinder of RIM_RADIUS from the rim 
 class BasketballTask(Task):
     name = "basketball"
     xml = "basketball.xml"
-    step_limit = 160
+    step_limit = 200
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
         xy = BALL_AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * BALL_AREA

@@ -16,7 +16,7 @@ CAP_RADIUS = 0.025
 class PushButtonTask(Task):
     name = "push_button"
     xml = "push_button.xml"
-    step_limit = 80
+    step_limit = 55
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
         xy = AREA_CENTRE + rng.uniform(-0.5, 0.5, 2) * AREA

@@ -23,7 +23,7 @@ _BLOCK_RADIUS = float(BLOCK_SIZE / np.sqrt(2))
 class SortTask(Task):
     name = "sort"
     xml = "sort.xml"
-    step_limit = 200
+    step_limit = 170
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
         colours = list(COLOURS)
