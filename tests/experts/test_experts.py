@@ -45,18 +45,9 @@ def test_trajectory_respects_speed_cap_and_pauses():
     assert np.all(plan[:, 7] == 1.0) and np.all(plan[-10:, :3] == plan[-1, :3])
 
 
-@pytest.mark.parametrize(
-    "task",
-    [
-        "sort",
-        "push_button",
-        # Known issue: on some seeds (100, 103) the IK moves right_j2 by ~0.17 rad in one step while
-        # carrying the ball over the rim (seeds 0-99: <= 0.074 rad). Not yet diagnosed.
-        pytest.param(
-            "basketball", marks=pytest.mark.xfail(reason="right_j2 jump over the rim", strict=False)
-        ),
-    ],
-)
+# Basketball seeds 100 and 103 once moved right_j2 by 0.17-0.19 rad in one step over the rim (elbow
+# singularity of a straight-down hand at the far reach); the expert now leans the hand outward there.
+@pytest.mark.parametrize("task", ["sort", "push_button", "basketball"])
 def test_expert_succeeds_smoothly(task):
     pytest.importorskip("mujoco")
     from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
