@@ -10,7 +10,7 @@ from env_helpers import grasp_yaw, top_down_quat
 from gymnasium.utils.env_checker import check_env
 
 from lerobot_ghcbc.constants import ACTION_SPACES, GYM_NAMESPACE, TASKS
-from lerobot_ghcbc.envs.sawyer_env import HOME_Q, SawyerEnv
+from lerobot_ghcbc.envs.sawyer_env import HOME_EE_QUAT, HOME_Q, SawyerEnv
 
 
 @pytest.fixture
@@ -44,7 +44,7 @@ def test_initial_posture_and_view(make) -> None:
     env = make(task="sort", action_space="joint")
     obs, _ = env.reset(seed=1)
     np.testing.assert_allclose(obs["agent_pos"][:7], HOME_Q, atol=1e-6)
-    assert obs["ee_pose"][6] >= 0  # canonical quaternion sign
+    assert np.dot(obs["ee_pose"][3:7], HOME_EE_QUAT) > 0.999  # signed into the home hemisphere
     # The tray (light grey) and the boxes are in the wrist view: not a uniform table image.
     img = obs["pixels"]["wrist"].astype(float)
     assert (img.min(axis=2) > 170).mean() > 0.02  # tray pixels
