@@ -163,6 +163,18 @@ def test_out_of_range_actions_are_clipped(make) -> None:
     assert info["joint_action"][7] == 0.0 and info["ik_position_error"] < 1e-3
 
 
+def test_ee_action_accepts_either_quaternion_sign(make) -> None:
+    """q and -q are the same rotation: both give the same joint targets."""
+    joints = []
+    for sign in (1.0, -1.0):
+        env = make(task="sort", action_space="ee_pose")
+        obs, _ = env.reset(seed=0)
+        target = obs["ee_pose"][:3] + np.array([0.02, 0.0, -0.02])
+        action = np.r_[target, sign * obs["ee_pose"][3:7], 0.0]
+        joints.append(env.step(action.astype(np.float32))[4]["joint_action"])
+    np.testing.assert_allclose(joints[0], joints[1], atol=1e-5)
+
+
 def test_truncation_at_step_limit(make) -> None:
     env = make(task="push_button", action_space="joint", max_episode_steps=3)
     _, info = env.reset(seed=0)
