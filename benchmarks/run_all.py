@@ -16,6 +16,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -117,11 +118,15 @@ def main(argv: list[str] | None = None) -> None:
                 {"label": f"{r['storage']}, num_workers={r['num_workers']}", **r, "unit": "items/s"}
             )
 
-    sim_rows = []
-    if (BENCH / "env_speed.py").exists():
-        sim_rows += _results([PY, str(BENCH / "env_speed.py"), "--json-lines"])
-    if (BENCH / "record_speed.py").exists():
-        sim_rows += _results([PY, str(BENCH / "record_speed.py"), "--num-episodes", "5", "--json-lines"])
+    sim = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        env_json, rec_json = Path(tmp) / "env.json", Path(tmp) / "rec.json"
+        _results([PY, str(BENCH / "env_speed.py"), "--steps", "200", "--out", str(env_json)])
+        sim["env_steps_per_s"] = json.loads(env_json.read_text())
+        _results(
+            [PY, str(BENCH / "record_speed.py"), "--num-episodes", str(a.episodes), "--output", str(rec_json)]
+        )
+        sim["recording"] = json.loads(rec_json.read_text())
 
     report = {
         "date": dt.datetime.now().isoformat(timespec="seconds"),
@@ -136,7 +141,7 @@ def main(argv: list[str] | None = None) -> None:
         "train_throughput": train_rows,
         "select_action_latency": latency_rows,
         "data_loading": loading_rows,
-        "simulation": sim_rows,
+        "simulation": sim,
         "wall_s": round(time.time() - t_start, 1),
     }
     a.out.parent.mkdir(parents=True, exist_ok=True)
