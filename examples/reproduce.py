@@ -16,6 +16,7 @@ commands instead of running them.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as dt
 import json
 import os
@@ -23,7 +24,6 @@ import shlex
 import shutil
 import subprocess
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -49,7 +49,7 @@ ROWS: dict[str, dict[str, str]] = {
 POLICIES = ("ghcbc", "act", *[r for r in ROWS if r != "ghcbc"])
 
 
-@dataclass
+@dataclasses.dataclass
 class Args:
     stage: str
     tasks: list[str]
@@ -236,12 +236,22 @@ def stage_collect(a: Args) -> None:
         )
         cfg_path = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
         train_cfg = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
+        run_args = dataclasses.replace(
+            a,
+            steps=train_cfg.get("steps", a.steps),
+            batch_size=train_cfg.get("batch_size", a.batch_size),
+            save_freq=train_cfg.get("save_freq", a.save_freq),
+            num_workers=train_cfg.get("num_workers", a.num_workers),
+        )
         meta = {
             "train_steps": last_step(run_dir),
             "batch_size": train_cfg.get("batch_size", a.batch_size),
             "n_demos": info.get("total_episodes"),
             "eval_seeds": f"{EVAL_SEED}..{EVAL_SEED + points[-1].n_episodes - 1}",
-            "command": " ".join(shlex.quote(c) for c in train_command(a, task, pol)),
+            # The exact lerobot-train command, rebuilt from the run's own saved train config.
+            "command": shlex.join(train_command(run_args, task, pol)),
+            "reproduce": f"python examples/reproduce.py train --tasks {task} --policies {pol} "
+            f"--steps {run_args.steps} --batch-size {run_args.batch_size} --save-freq {run_args.save_freq}",
             "checkpoints": str(run_dir / "checkpoints"),
             "date": dt.date.today().isoformat(),
             "hardware": f"{os.cpu_count()} CPU cores, no GPU",
