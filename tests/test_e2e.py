@@ -80,6 +80,7 @@ def test_random_act_checkpoint_evaluates_in_joint_space(tmp_path: Path) -> None:
     from lerobot.policies.act.configuration_act import ACTConfig
     from lerobot.policies.act.modeling_act import ACTPolicy
     from lerobot.policies.factory import make_pre_post_processors
+
     from lerobot_ghcbc.envs.configuration_sawyer import SawyerEnvConfig
 
     env_cfg = SawyerEnvConfig(task=TASK, action_space="joint")
