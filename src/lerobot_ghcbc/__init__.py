@@ -6,14 +6,10 @@ Importing this package registers, without importing mujoco or the simulator:
 - the gymnasium ids ``lerobot_ghcbc/<task>-v0`` (lazy entry points).
 """
 
+from lerobot_ghcbc.envs import register as _register_envs
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 
 __all__ = ["GHCBCConfig", "__version__"]
 __version__ = "0.1.0"
 
-try:  # the env config and gym ids are light, but live in the part a helper may still be writing
-    from lerobot_ghcbc.envs import register as _register_envs
-
-    _register_envs()
-except ImportError:  # pragma: no cover
-    pass
+_register_envs()
