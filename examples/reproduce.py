@@ -260,6 +260,9 @@ def stage_collect(a: Args) -> None:
     if not summary:
         print("[collect] nothing to collect yet")
         return
+    if a.dry_run:  # show what would be written, leave results/ untouched
+        print(markdown_table(summary))
+        return
     a.results_dir.mkdir(parents=True, exist_ok=True)
     write_atomic(a.results_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
