@@ -86,6 +86,12 @@ def run(cmd: list[str], dry_run: bool, log: Path | None = None) -> None:
         subprocess.run(cmd, check=True, env=env, stdout=f, stderr=subprocess.STDOUT)
 
 
+def portable(cmd: list[str]) -> str:
+    """A command as a user would type it in the repo root: bare entry points, repo-relative paths."""
+    prefix = f"{REPO}/"
+    return shlex.join([Path(cmd[0]).name, *(c.replace(prefix, "") for c in cmd[1:])])
+
+
 def bin_(name: str) -> str:
     exe = Path(sys.executable).with_name(name)
     return str(exe) if exe.exists() else name
@@ -249,14 +255,16 @@ def stage_collect(a: Args) -> None:
             "n_demos": info.get("total_episodes"),
             "eval_seeds": f"{EVAL_SEED}..{EVAL_SEED + points[-1].n_episodes - 1}",
             # The exact lerobot-train command, rebuilt from the run's own saved train config.
-            "command": shlex.join(train_command(run_args, task, pol)),
+            "command": portable(train_command(run_args, task, pol)),
             "reproduce": f"python examples/reproduce.py train --tasks {task} --policies {pol} "
             f"--steps {run_args.steps} --batch-size {run_args.batch_size} --save-freq {run_args.save_freq}",
-            "checkpoints": str(run_dir / "checkpoints"),
+            "checkpoints": str((run_dir / "checkpoints").relative_to(REPO, walk_up=True)),
             "date": dt.date.today().isoformat(),
             "hardware": f"{os.cpu_count()} CPU cores, no GPU",
         }
-        summary.setdefault(task, {})[pol] = summarise(points, meta)
+        entry = summarise(points, meta)
+        entry["eval_info"] = [str(Path(e).relative_to(REPO, walk_up=True)) for e in entry["eval_info"]]
+        summary.setdefault(task, {})[pol] = entry
     if not summary:
         print("[collect] nothing to collect yet")
         return

@@ -69,22 +69,97 @@ def summarise(points: list[EvalPoint], meta: dict) -> dict:
     }
 
 
+# The paper's simulation numbers (best of 16 periodic evaluations), for side-by-side reading only.
+PAPER_SIM: dict[str, dict[str, float]] = {
+    "sort": {"act": 70, "row2": 74, "row3": 60, "row4": 80, "row5": 78, "row6": 82, "ghcbc": 96},
+    "push_button": {"act": 66, "ghcbc": 76},
+    "basketball": {"act": 18, "ghcbc": 100},
+}
+# Table 2's columns for each policy/row name used by examples/reproduce.py.
+ROW_LAYOUT: dict[str, tuple[str, str, str]] = {
+    "act": ("joint", "joint", "CVAE (LeRobot ACT)"),
+    "row2": ("joint", "EE", "CVAE"),
+    "row3": ("joint + EE", "EE", "CVAE"),
+    "row4": ("GCBC", "EE", "CVAE"),
+    "row5": ("GCBC", "EE", "none"),
+    "row6": ("GCBC", "EE", "HCBC, actions"),
+    "ghcbc": ("GCBC", "EE", "HCBC, actions + images"),
+}
+
+
+def rate_at(r: dict, step: int) -> float | None:
+    """Success rate of the checkpoint saved at `step`, if that checkpoint was evaluated."""
+    return next((rate for s, rate in r["curve"] if s == step), None)
+
+
+def _fmt(rate: float | None) -> str:
+    return "–" if rate is None else f"{rate:.0f}"
+
+
 def markdown_table(summary: dict) -> str:
-    """Markdown table in the paper's layout: one row per task and policy/ablation row."""
-    lines = [
+    """Markdown tables in the paper's layout.
+
+    1. GHCBC vs ACT per task (the paper's headline comparison), best and final checkpoints.
+    2. The sorting ablation (paper Table 2), with each row's pose input/output and latent, and
+       every entry also read at the ablation's common step so rows trained for fewer steps are
+       compared with ghcbc/act at equal training steps.
+    3. The full listing, one line per task and policy/row.
+    """
+    out: list[str] = []
+    head = [t for t in summary if {"ghcbc", "act"} <= summary[t].keys()]
+    if head:
+        out += [
+            "| task | GHCBC best | ACT best | GHCBC final | ACT final | steps | paper GHCBC / ACT |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for t in head:
+            g, a = summary[t]["ghcbc"], summary[t]["act"]
+            paper = PAPER_SIM.get(t, {})
+            out.append(
+                f"| {t} | {g['best']:.0f} | {a['best']:.0f} | {g['final']:.0f} | {a['final']:.0f} | "
+                f"{g['train_steps']} / {a['train_steps']} | {_fmt(paper.get('ghcbc'))} / {_fmt(paper.get('act'))} |"
+            )
+        gap_best = sum(summary[t]["ghcbc"]["best"] - summary[t]["act"]["best"] for t in head) / len(head)
+        gap_final = sum(summary[t]["ghcbc"]["final"] - summary[t]["act"]["final"] for t in head) / len(head)
+        out += [
+            "",
+            f"Mean GHCBC − ACT over {len(head)} task(s): {gap_best:+.1f} points (best), "
+            f"{gap_final:+.1f} points (final).",
+            "",
+        ]
+    rows = summary.get("sort", {})
+    ablation = [n for n in ROW_LAYOUT if n in rows and n.startswith("row")]
+    if ablation:
+        common = min(rows[n]["train_steps"] for n in ablation)
+        out += [
+            f"Sorting ablation (paper Table 2); 'at {common}' reads every entry at its step-{common} checkpoint.",
+            "",
+            f"| row | pose input | pose output | latent | best % | final % | at {common} % | steps | paper sim % |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for i, n in enumerate(ROW_LAYOUT, start=1):
+            if n not in rows:
+                continue
+            r, (pin, pout, lat) = rows[n], ROW_LAYOUT[n]
+            out.append(
+                f"| {i} ({n}) | {pin} | {pout} | {lat} | {r['best']:.0f} | {r['final']:.0f} | "
+                f"{_fmt(rate_at(r, common))} | {r['train_steps']} | {_fmt(PAPER_SIM['sort'].get(n))} |"
+            )
+        out.append("")
+    out += [
         "| task | policy / row | best % (95% CI) | best step | final % (95% CI) | episodes | steps | batch | demos |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for task, rows in summary.items():
-        for name, r in rows.items():
+    for task, entries in summary.items():
+        for name, r in entries.items():
             lo, hi = r["ci95_best"]
             flo, fhi = r["ci95_final"]
-            lines.append(
+            out.append(
                 f"| {task} | {name} | {r['best']:.0f} ({lo:.0f}–{hi:.0f}) | {r['best_step']} | "
                 f"{r['final']:.0f} ({flo:.0f}–{fhi:.0f}) | {r['n_episodes']} | {r['train_steps']} | "
                 f"{r['batch_size']} | {r['n_demos']} |"
             )
-    return "\n".join(lines) + "\n"
+    return "\n".join(out) + "\n"
 
 
 def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
