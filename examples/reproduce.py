@@ -60,6 +60,7 @@ class Args:
     save_freq: int
     eval_episodes: int
     eval_batch_size: int
+    eval_steps: list[int] | None
     num_workers: int
     data_dir: Path
     runs_dir: Path
@@ -201,6 +202,8 @@ def stage_evaluate(a: Args) -> None:
         run_dir = a.runs_dir / task / pol
         space = "joint" if pol == "act" else "ee_pose"
         for step, model in checkpoints(run_dir):
+            if a.eval_steps is not None and step not in a.eval_steps:
+                continue
             out = run_dir / "eval" / f"{step:06d}"
             if (out / "eval_info.json").exists():
                 continue
@@ -290,6 +293,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--save-freq", type=int, default=1000, help="checkpoint (and later evaluation) schedule")
     p.add_argument("--eval-episodes", type=int, default=50)
     p.add_argument("--eval-batch-size", type=int, default=2)
+    p.add_argument(
+        "--eval-steps",
+        type=int,
+        nargs="+",
+        default=None,
+        help="evaluate only the checkpoints saved at these steps (default: every saved checkpoint)",
+    )
     p.add_argument("--num-workers", type=int, default=1)
     p.add_argument(
         "--preset",

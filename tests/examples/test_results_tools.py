@@ -100,3 +100,25 @@ def test_bad_budgets_are_refused_by_name(flag: str, capsys: pytest.CaptureFixtur
     with pytest.raises(SystemExit):
         reproduce.parse_args(["train", flag, "0"])
     assert f"{flag} must be > 0, got 0" in capsys.readouterr().err
+
+
+def test_evaluate_selects_checkpoints_and_skips_finished_ones(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    runs = tmp_path / "runs"
+    for step in (500, 1000, 1500):
+        model = runs / "sort" / "act" / "checkpoints" / f"{step:06d}" / "pretrained_model"
+        model.mkdir(parents=True)
+        (model / "model.safetensors").write_bytes(b"")
+    (runs / "sort" / "act" / "eval" / "001500").mkdir(parents=True)
+    (runs / "sort" / "act" / "eval" / "001500" / "eval_info.json").write_text("{}")
+    base = ["evaluate", "--tasks", "sort", "--policies", "act", "--runs-dir", str(runs), "--dry-run"]
+
+    reproduce.main(base)
+    cmds = [c for c in capsys.readouterr().out.splitlines() if c.startswith("+ ")]
+    assert [("000500" in c, "001000" in c) for c in cmds] == [(True, False), (False, True)]  # 1500 is done
+    assert all("--env.action_space=joint" in c and "--seed=100000" in c for c in cmds)
+
+    reproduce.main([*base, "--eval-steps", "1000"])
+    cmds = [c for c in capsys.readouterr().out.splitlines() if c.startswith("+ ")]
+    assert len(cmds) == 1 and "checkpoints/001000/pretrained_model" in cmds[0]
