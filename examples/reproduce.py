@@ -228,7 +228,11 @@ def stage_evaluate(a: Args) -> None:
 
 
 def stage_collect(a: Args) -> None:
+    """Summarise every evaluation; copy each eval_info.json (and the final checkpoint's first
+    episode video) into results/ so every committed number can be checked without the ignored
+    outputs/ tree."""
     summary: dict = {}
+    copies: list[tuple[Path, Path]] = []
     for task, pol in pairs(a):
         run_dir = a.runs_dir / task / pol
         points = [
@@ -266,7 +270,13 @@ def stage_collect(a: Args) -> None:
             "hardware": f"{os.cpu_count()} CPU cores, no GPU",
         }
         entry = summarise(points, meta)
-        entry["eval_info"] = [str(Path(e).relative_to(REPO, walk_up=True)) for e in entry["eval_info"]]
+        kept = [(pt.eval_info, a.results_dir / "eval" / task / pol / f"{pt.step:06d}.json") for pt in points]
+        videos = sorted((points[-1].eval_info.parent / "videos").glob("*/eval_episode_0.mp4"))
+        if videos:
+            kept.append((videos[0], a.results_dir / "videos" / f"{task}_{pol}_step{points[-1].step}.mp4"))
+            entry["video"] = str(kept[-1][1].relative_to(REPO, walk_up=True))
+        entry["eval_info"] = [str(dst.relative_to(REPO, walk_up=True)) for _, dst in kept[: len(points)]]
+        copies += kept
         summary.setdefault(task, {})[pol] = entry
     if not summary:
         print("[collect] nothing to collect yet")
@@ -275,6 +285,11 @@ def stage_collect(a: Args) -> None:
         print(markdown_table(summary))
         return
     a.results_dir.mkdir(parents=True, exist_ok=True)
+    for src, dst in copies:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        tmp = dst.with_name(dst.name + ".tmp")
+        shutil.copyfile(src, tmp)
+        tmp.replace(dst)
     write_atomic(a.results_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
     for p in plot_curves(summary, a.results_dir):

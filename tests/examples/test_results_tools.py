@@ -54,6 +54,9 @@ def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> Non
     _fake_run(runs, "sort", "ghcbc", {500: 10, 1000: 25, 1500: 40}, 1500)
     _fake_run(runs, "sort", "act", {500: 5, 1000: 30, 1500: 20}, 1500)
     _fake_run(runs, "sort", "row2", {1000: 15}, 1000)
+    video = runs / "sort" / "ghcbc" / "eval" / "001500" / "videos" / "ghcbc_sawyer_0" / "eval_episode_0.mp4"
+    video.parent.mkdir(parents=True)
+    video.write_bytes(b"not really an mp4")
     argv = ["collect", "--tasks", "sort", "--policies", "ghcbc", "act", "row2"]
     reproduce.main([*argv, "--runs-dir", str(runs), "--data-dir", str(data), "--results-dir", str(results)])
 
@@ -77,6 +80,12 @@ def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> Non
     assert "| 2 (row2) | joint | EE | CVAE | 30 | 30 | 30 | 1000 | 74 |" in table
     assert "| 7 (ghcbc) |" in table and "| 50 | 1500 | 96 |" in table
     assert (results / "sort_success_vs_step.png").stat().st_size > 1000
+    # Every number is backed by a copy of its eval_info.json inside results/.
+    copied = results / "eval" / "sort" / "act" / "001000.json"
+    assert json.loads(copied.read_text())["overall"]["pc_success"] == 60.0
+    assert (results / "videos" / "sort_ghcbc_step1500.mp4").read_bytes() == b"not really an mp4"
+    assert g["video"].endswith("results/videos/sort_ghcbc_step1500.mp4") and "video" not in a
+    assert len(a["eval_info"]) == 3 and a["eval_info"][1].endswith("results/eval/sort/act/001000.json")
 
 
 def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
