@@ -270,6 +270,11 @@ def stage_collect(a: Args) -> None:
             "hardware": f"{os.cpu_count()} CPU cores, no GPU",
         }
         entry = summarise(points, meta)
+        if entry["final_step"] != entry["train_steps"]:
+            print(
+                f"[collect] {task}/{pol}: trained to step {entry['train_steps']} but the last evaluated "
+                f"checkpoint is step {entry['final_step']}; 'final' refers to step {entry['final_step']}"
+            )
         kept = [(pt.eval_info, a.results_dir / "eval" / task / pol / f"{pt.step:06d}.json") for pt in points]
         videos = sorted((points[-1].eval_info.parent / "videos").glob("*/eval_episode_0.mp4"))
         if videos:

@@ -60,6 +60,7 @@ def summarise(points: list[EvalPoint], meta: dict) -> dict:
         "best": round(best.pc_success, 1),
         "best_step": best.step,
         "final": round(final.pc_success, 1),
+        "final_step": final.step,
         "ci95_best": list(wilson_interval(best.n_success, best.n_episodes)),
         "ci95_final": list(wilson_interval(final.n_success, final.n_episodes)),
         "n_episodes": final.n_episodes,
@@ -147,8 +148,9 @@ def markdown_table(summary: dict) -> str:
             )
         out.append("")
     out += [
-        "| task | policy / row | best % (95% CI) | best step | final % (95% CI) | episodes | steps | batch | demos |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| task | policy / row | best % (95% CI) | best step | final % (95% CI) | final step | episodes "
+        "| steps | batch | demos |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for task, entries in summary.items():
         for name, r in entries.items():
@@ -156,7 +158,7 @@ def markdown_table(summary: dict) -> str:
             flo, fhi = r["ci95_final"]
             out.append(
                 f"| {task} | {name} | {r['best']:.0f} ({lo:.0f}–{hi:.0f}) | {r['best_step']} | "
-                f"{r['final']:.0f} ({flo:.0f}–{fhi:.0f}) | {r['n_episodes']} | {r['train_steps']} | "
+                f"{r['final']:.0f} ({flo:.0f}–{fhi:.0f}) | {r['final_step']} | {r['n_episodes']} | {r['train_steps']} | "
                 f"{r['batch_size']} | {r['n_demos']} |"
             )
     return "\n".join(out) + "\n"

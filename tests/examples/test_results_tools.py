@@ -93,8 +93,11 @@ def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
     assert not (tmp_path / "res").exists()
 
 
-def test_train_dry_run_uses_equal_budgets_and_the_matching_datasets(capsys: pytest.CaptureFixture) -> None:
-    reproduce.main(["train", "--tasks", "basketball", "--steps", "700", "--batch-size", "4", "--dry-run"])
+def test_train_dry_run_uses_equal_budgets_and_the_matching_datasets(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    argv = ["train", "--tasks", "basketball", "--steps", "700", "--batch-size", "4", "--dry-run"]
+    reproduce.main([*argv, "--runs-dir", str(tmp_path / "runs")])
     cmds = [line for line in capsys.readouterr().out.splitlines() if line.startswith("+ ")]
     assert len(cmds) == 2  # ghcbc and act; ablation rows are sorting-only
     ghcbc, act = (c for c in cmds)
