@@ -6,7 +6,7 @@ Every stage is idempotent or resumable, so the whole pipeline can be re-run afte
     python examples/reproduce.py record      # 50 demos per task, EE and joint action spaces
     python examples/reproduce.py train       # ghcbc (EE out) and act (joint in/out), same demos/steps/batch
     python examples/reproduce.py evaluate    # every saved checkpoint, 50 episodes, fixed eval seeds
-    python examples/reproduce.py collect     # results/summary.json, results/table.md, plots
+    python examples/reproduce.py collect     # results/summary.json, table.md, plots (every run on disk)
     python examples/reproduce.py all         # the four above in order
 
 `--policies row2 row3 ...` selects ablation rows (sorting only by default). `--dry-run` prints the
@@ -233,13 +233,14 @@ def stage_collect(a: Args) -> None:
     outputs/ tree."""
     summary: dict = {}
     copies: list[tuple[Path, Path]] = []
-    for task, pol in pairs(a):
+    # Always every task and policy found on disk, whatever --tasks/--policies say: summary.json
+    # is rewritten whole, so collecting a subset would silently drop the other results.
+    for task, pol in pairs(dataclasses.replace(a, tasks=list(TASKS), policies=list(POLICIES))):
         run_dir = a.runs_dir / task / pol
         points = [
             read_eval_info(p, int(p.parent.name)) for p in sorted((run_dir / "eval").glob("*/eval_info.json"))
         ]
         if not points:
-            print(f"[collect] no evaluations for {task}/{pol}")
             continue
         root = dataset_root(a, task, "joint" if pol == "act" else "ee_pose")
         info = (

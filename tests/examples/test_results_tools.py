@@ -80,6 +80,11 @@ def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> Non
     assert "| 2 (row2) | joint | EE | CVAE | 30 | 30 | 30 | 1000 | 74 |" in table
     assert "| 7 (ghcbc) |" in table and "| 50 | 1500 | 96 |" in table
     assert (results / "sort_success_vs_step.png").stat().st_size > 1000
+    # Collecting with a narrower --tasks/--policies must not drop results already on disk.
+    reproduce.main(["collect", "--tasks", "push_button", "--policies", "act", "--runs-dir", str(runs),
+                    "--data-dir", str(data), "--results-dir", str(results)])  # fmt: skip
+    again = json.loads((results / "summary.json").read_text())
+    assert {n: r["best"] for n, r in again["sort"].items()} == {"ghcbc": 80.0, "act": 60.0, "row2": 30.0}
     # Every number is backed by a copy of its eval_info.json inside results/.
     copied = results / "eval" / "sort" / "act" / "001000.json"
     assert json.loads(copied.read_text())["overall"]["pc_success"] == 60.0
