@@ -176,7 +176,9 @@ def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(5, 3.2), dpi=120)
         for name, r in rows.items():
             steps, rates = zip(*r["curve"], strict=True)
-            ax.plot(steps, rates, marker="o", label=name)
+            (line,) = ax.plot(steps, rates, marker="o", label=name)
+            if (paper := PAPER_SIM.get(task, {}).get(name)) is not None:  # the paper's best, for scale
+                ax.axhline(paper, ls=":", lw=1, color=line.get_color(), label=f"{name} (paper)")
         ax.set_title(f"{task}: success rate vs training step")
         ax.set_xlabel("training step")
         ax.set_ylabel("success (%)")
