@@ -49,6 +49,23 @@ def test_sort_success_only_in_target_box(env_for, seed: int) -> None:
     )
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_sort_target_is_identifiable_by_colour(env_for, seed: int) -> None:
+    # The policies never see the task text, so the target must be told apart by its colour alone.
+    from lerobot_ghcbc.envs.tasks.base import COLOURS
+    from lerobot_ghcbc.envs.tasks.sort import TARGET_BLOCK_COLOUR, TARGET_BOX_COLOUR
+
+    env = env_for("sort", seed)
+    task = env._task
+    block_rgba = [tuple(env.model.geom(f"block_{i}").rgba) for i in range(3)]
+    box_rgba = [tuple(env.model.geom(f"box_{i}_floor").rgba) for i in range(2)]
+    target_block, target_box = (pytest.approx(COLOURS[c]) for c in (TARGET_BLOCK_COLOUR, TARGET_BOX_COLOUR))
+    assert [rgba == target_block for rgba in block_rgba] == [i == task.target_block for i in range(3)]
+    assert [rgba == target_box for rgba in box_rgba] == [i == task.target_box for i in range(2)]
+    assert len(set(block_rgba)) == 3
+    assert env.task_description == f"put the {TARGET_BLOCK_COLOUR} block in the {TARGET_BOX_COLOUR} box"
+
+
 def test_sort_distractor_in_target_box_is_no_success(env_for) -> None:
     env = env_for("sort")
     task = env._task

@@ -18,6 +18,18 @@ BOX_LENGTH, BOX_WIDTH, BOX_HEIGHT, BOX_WALL = 0.2, 0.125, 0.05, 0.005
 TRAY_HALF = 0.145
 _BOX_RADIUS = float(np.hypot(BOX_LENGTH, BOX_WIDTH) / 2)  # bounding circle, for non-collision
 _BLOCK_RADIUS = float(BLOCK_SIZE / np.sqrt(2))
+# The target is fixed by colour, as in the authors' sim (RLBench variation 0: the scene's target block
+# and target box keep their colours; only poses and the distractors vary). Neither ACT nor GHCBC reads
+# the task text, so with a random target the goal would be invisible to the policy.
+TARGET_BLOCK_COLOUR = "red"
+TARGET_BOX_COLOUR = "blue"
+
+
+def _colours(rng: np.random.Generator, target: str, n: int, target_index: int) -> list[str]:
+    """n distinct colour names: ``target`` at ``target_index``, the others drawn from the other six."""
+    names = [str(c) for c in rng.choice([c for c in COLOURS if c != target], size=n, replace=False)]
+    names[target_index] = target
+    return names
 
 
 class SortTask(Task):
@@ -26,11 +38,10 @@ class SortTask(Task):
     step_limit = 170
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
-        colours = list(COLOURS)
-        block_colours = rng.choice(len(colours), size=3, replace=False)
-        box_colours = rng.choice(len(colours), size=2, replace=False)
         self.target_block = int(rng.integers(3))
         self.target_box = int(rng.integers(2))
+        block_colours = _colours(rng, TARGET_BLOCK_COLOUR, 3, self.target_block)
+        box_colours = _colours(rng, TARGET_BOX_COLOUR, 2, self.target_box)
         self.set_mocap_pose(data, "tray", np.r_[BLOCK_AREA_CENTRE, 0.0], yaw_quat_wxyz(0.0))
 
         blocks = self._sample_apart(
@@ -39,18 +50,17 @@ class SortTask(Task):
         for i, xy in enumerate(blocks):
             z = 0.004 + BLOCK_SIZE / 2  # resting on the tray plate
             self.set_free_pose(data, f"block_{i}", np.r_[xy, z], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
-            self.model.geom(f"block_{i}").rgba = COLOURS[colours[block_colours[i]]]
+            self.model.geom(f"block_{i}").rgba = COLOURS[block_colours[i]]
 
         boxes = self._sample_apart(rng, BOX_AREA_CENTRE, BOX_AREA, 2, 2 * _BOX_RADIUS + 0.01, avoid_tray=True)
         for i, xy in enumerate(boxes):
             self.set_mocap_pose(
                 data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2))
             )
-            rgba = COLOURS[colours[box_colours[i]]]
+            rgba = COLOURS[box_colours[i]]
             for part in ("floor", "wall_px", "wall_nx", "wall_py", "wall_ny"):
                 self.model.geom(f"box_{i}_{part}").rgba = rgba
-        self.block_colour = colours[block_colours[self.target_block]]
-        self.box_colour = colours[box_colours[self.target_box]]
+        self.block_colour, self.box_colour = TARGET_BLOCK_COLOUR, TARGET_BOX_COLOUR
         self.description = f"put the {self.block_colour} block in the {self.box_colour} box"
 
     @staticmethod
