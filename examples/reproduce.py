@@ -296,6 +296,13 @@ def stage_collect(a: Args) -> None:
         tmp = dst.with_name(dst.name + ".tmp")
         shutil.copyfile(src, tmp)
         tmp.replace(dst)
+    # Copies whose run is no longer on disk (deleted or retracted) would back no number in
+    # summary.json; remove them so results/ stays one consistent snapshot (git keeps the history).
+    wanted = {dst for _, dst in copies}
+    for sub in ("eval", "videos"):
+        for stale in sorted(p for p in (a.results_dir / sub).rglob("*") if p.is_file() and p not in wanted):
+            print(f"[collect] removing {stale}: its run is not in {a.runs_dir}")
+            stale.unlink()
     write_atomic(a.results_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
     for p in plot_curves(summary, a.results_dir):

@@ -57,6 +57,9 @@ def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> Non
     video = runs / "sort" / "ghcbc" / "eval" / "001500" / "videos" / "ghcbc_sawyer_0" / "eval_episode_0.mp4"
     video.parent.mkdir(parents=True)
     video.write_bytes(b"not really an mp4")
+    stale = results / "eval" / "basketball" / "act" / "003000.json"  # from a run no longer on disk
+    stale.parent.mkdir(parents=True)
+    stale.write_text("{}")
     argv = ["collect", "--tasks", "sort", "--policies", "ghcbc", "act", "row2"]
     reproduce.main([*argv, "--runs-dir", str(runs), "--data-dir", str(data), "--results-dir", str(results)])
 
@@ -90,6 +93,7 @@ def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> Non
     assert json.loads(copied.read_text())["overall"]["pc_success"] == 60.0
     assert (results / "videos" / "sort_ghcbc_step1500.mp4").read_bytes() == b"not really an mp4"
     assert g["video"].endswith("results/videos/sort_ghcbc_step1500.mp4") and "video" not in a
+    assert not stale.exists()
     assert len(a["eval_info"]) == 3 and a["eval_info"][1].endswith("results/eval/sort/act/001000.json")
 
 
