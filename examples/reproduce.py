@@ -267,7 +267,8 @@ def stage_collect(a: Args) -> None:
             "reproduce": f"python examples/reproduce.py train --tasks {task} --policies {pol} "
             f"--steps {run_args.steps} --batch-size {run_args.batch_size} --save-freq {run_args.save_freq}",
             "checkpoints": str((run_dir / "checkpoints").relative_to(REPO, walk_up=True)),
-            "date": dt.date.today().isoformat(),
+            # When the newest evaluation ran (not when collect ran: results gather over sessions).
+            "date": dt.date.fromtimestamp(points[-1].eval_info.stat().st_mtime).isoformat(),
             "hardware": f"{os.cpu_count()} CPU cores, no GPU",
         }
         entry = summarise(points, meta)
