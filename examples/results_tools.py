@@ -173,7 +173,7 @@ def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
 
     written = []
     for task, rows in summary.items():
-        fig, ax = plt.subplots(figsize=(5, 3.2), dpi=120)
+        fig, ax = plt.subplots(figsize=(7, 3.6), dpi=120)
         for name, r in rows.items():
             steps, rates = zip(*r["curve"], strict=True)
             (line,) = ax.plot(steps, rates, marker="o", label=name)
@@ -184,7 +184,9 @@ def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
         ax.set_ylabel("success (%)")
         ax.set_ylim(-3, 103)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(
+            fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0)
+        )  # outside: the curves sit near 0 and 100
         fig.tight_layout()
         path = out_dir / f"{task}_success_vs_step.png"
         fig.savefig(path)
