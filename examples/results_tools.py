@@ -184,9 +184,8 @@ def plot_curves(summary: dict, out_dir: Path) -> list[Path]:
         ax.set_ylabel("success (%)")
         ax.set_ylim(-3, 103)
         ax.grid(alpha=0.3)
-        ax.legend(
-            fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0)
-        )  # outside: the curves sit near 0 and 100
+        # Legend outside the axes: the curves sit near 0 and 100, where a legend inside would hide them.
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         path = out_dir / f"{task}_success_vs_step.png"
         fig.savefig(path)
