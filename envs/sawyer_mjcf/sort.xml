@@ -21,11 +21,11 @@
       <freejoint name="block_0"/>
       <geom name="block_0" class="block" rgba="0.8 0.1 0.1 1"/>
     </body>
-    <body name="block_1" pos="0.5 -0.04000000000000001 0.02">
+    <body name="block_1" pos="0.5 -0.04 0.02">
       <freejoint name="block_1"/>
       <geom name="block_1" class="block" rgba="0.8 0.1 0.1 1"/>
     </body>
-    <body name="block_2" pos="0.5 0.01999999999999999 0.02">
+    <body name="block_2" pos="0.5 0.02 0.02">
       <freejoint name="block_2"/>
       <geom name="block_2" class="block" rgba="0.8 0.1 0.1 1"/>
     </body>
