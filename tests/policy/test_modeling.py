@@ -10,6 +10,7 @@ from lerobot.datasets import LeRobotDataset
 from policy_helpers import TINY, collate, dataset_config, delta_timestamps, policy_features, tiny_config
 
 from lerobot_ghcbc.constants import OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
+from lerobot_ghcbc.policy.backbones import weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
@@ -48,8 +49,10 @@ def test_defaults_are_the_paper_table3():
         10.0,
         "l1",
     )
-    assert config.pretrained_backbone_weights is None
-    policy = GHCBCPolicy(config)
+    # The authors' ImageNet weights with frozen statistics; built here without the download.
+    assert (config.pretrained_backbone_weights, config.backbone_norm) == ("DEFAULT", "frozen_batch_norm")
+    with weights_from_checkpoint():
+        policy = GHCBCPolicy(config)
     observation = {
         OBS_WRIST_IMAGE: torch.rand(1, 3, 120, 160),
         OBS_STATE: torch.randn(1, 8),
@@ -87,9 +90,9 @@ def test_forward_and_select_action_do_not_mutate_inputs(tiny_dataset):
     before = copy.deepcopy(batch)
     policy.forward(batch)
     observation = {
-        OBS_WRIST_IMAGE: batch[OBS_WRIST_IMAGE][:2, -1].clone(),
-        OBS_STATE: batch[OBS_STATE][:2, -1].clone(),
-        OBS_EE_POSE: batch[OBS_EE_POSE][:2, -1].clone(),
+        OBS_WRIST_IMAGE: batch[OBS_WRIST_IMAGE][:2].clone(),  # cached mode: current frames only
+        OBS_STATE: batch[OBS_STATE][:2].clone(),
+        OBS_EE_POSE: batch[OBS_EE_POSE][:2].clone(),
     }
     observation_before = copy.deepcopy(observation)
     for _ in range(3):
@@ -104,22 +107,46 @@ def test_forward_and_select_action_do_not_mutate_inputs(tiny_dataset):
 def test_cached_history_equals_exact_history(tiny_dataset):
     exact_config = dataset_config(tiny_dataset, dropout=0.0)
     cached_config = dataset_config(tiny_dataset, dropout=0.0, history_vision_mode="cached")
+    assert cached_config.observation_delta_indices is None  # the loader serves the current frame only
+    assert exact_config.observation_delta_indices == list(range(-exact_config.history_length, 1))
     exact = GHCBCPolicy(exact_config, dataset_stats=tiny_dataset.meta.stats)
     cached = GHCBCPolicy(cached_config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta)
     cached.load_state_dict(exact.state_dict())
-    batch = training_batch(tiny_dataset, exact_config, indices=range(tiny_dataset.meta.total_frames))
+    every_frame = range(tiny_dataset.meta.total_frames)
+    batch = training_batch(tiny_dataset, exact_config, indices=every_frame)
+    current_only = training_batch(tiny_dataset, cached_config, indices=every_frame)
+    assert current_only["observation.images.wrist"].dim() == 4  # (B, 3, H, W): no frame window
+    cached.train()  # a training forward writes the cache
     with torch.no_grad():
-        reference = exact.build_training_inputs(batch)["history_vision"]
-        first = cached.build_training_inputs(batch)  # fills the cache from the current frames
-        second = cached.build_training_inputs(batch)  # reads it
-    torch.testing.assert_close(first["history_vision"], reference)
-    torch.testing.assert_close(second["history_vision"], reference)
-    assert float(second["cache_hit_rate"]) == 1.0
-    # Entries older than feature_cache_refresh_steps are misses (re-encoded, same values here).
-    cached.training_step += cached_config.feature_cache_refresh_steps + 1
+        reference = exact.build_training_inputs(batch)
+        cold = cached.build_training_inputs(current_only)
+        warm = cached.build_training_inputs(current_only)
+    valid = reference["history_valid"]
+    # Cold cache: this batch's own current frames were written first, so every slot hits here;
+    # a never-written frame is masked out of the vision history only (its action slot stays).
+    torch.testing.assert_close(cold["history_vision"], reference["history_vision"])
+    torch.testing.assert_close(warm["history_vision"], reference["history_vision"])
+    assert torch.equal(warm["history_vision_valid"], valid)
+    torch.testing.assert_close(warm["history_actions"], reference["history_actions"])
+
+
+def test_cached_history_masks_frames_not_in_the_cache(tiny_dataset):
+    config = dataset_config(tiny_dataset, dropout=0.0, history_vision_mode="cached")
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta).train()
+    last_frames = range(tiny_dataset.meta.total_frames - 3, tiny_dataset.meta.total_frames)
     with torch.no_grad():
-        stale = cached.build_training_inputs(batch)
-    torch.testing.assert_close(stale["history_vision"], reference)
+        inputs, stats = policy._training_inputs(training_batch(tiny_dataset, config, indices=last_frames))
+    valid, vision_valid = inputs["history_valid"], inputs["history_vision_valid"]
+    assert bool(valid.any()) and not bool((vision_valid & ~valid).any())
+    # Only the batch's own frames are cached: the older slots are misses, zeroed and masked.
+    assert bool((valid & ~vision_valid).any()) and 0.0 < stats["feature_cache_hit_rate"] < 1.0
+    assert torch.count_nonzero(inputs["history_vision"][~vision_valid]) == 0
+    # Entries older than feature_cache_refresh_steps (when set) are misses too.
+    policy.feature_cache.refresh_steps = 1
+    policy.training_step += 5
+    with torch.no_grad():
+        inputs, stats = policy._training_inputs(training_batch(tiny_dataset, config, indices=last_frames))
+    assert stats["feature_cache_hit_rate"] < 1.0
 
 
 def test_overfits_a_tiny_dataset(tiny_dataset):

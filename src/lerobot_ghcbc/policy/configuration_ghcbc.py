@@ -20,6 +20,7 @@ from lerobot_ghcbc.constants import (
     STEPS_SINCE_TOGGLE,
 )
 from lerobot_ghcbc.policy import processor_steps  # noqa: F401  (registers the reference normaliser)
+from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS, resolve_norm
 from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
 
 POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
@@ -47,6 +48,7 @@ CPU_PRESET: dict[str, Any] = {
     "n_encoder_layers": 2,
     "n_decoder_layers": 2,
     "n_latent_encoder_layers": 2,
+    "pretrained_backbone_weights": None,
     "history_vision_mode": "cached",
     "optimizer_lr": 1e-4,
     "optimizer_lr_backbone": 1e-4,
@@ -78,8 +80,14 @@ class GHCBCConfig(PreTrainedConfig):
 
     Architecture:
         vision_backbone: one of SUPPORTED_BACKBONES; "efficientnet_b0" is the paper's.
-        pretrained_backbone_weights: torchvision weights name (e.g. "ResNet18_Weights.IMAGENET1K_V1");
-            None (default) keeps the run offline.
+        pretrained_backbone_weights: torchvision weights name; "DEFAULT" (the paper's and LeRobot
+            ACT's choice: the backbone's ImageNet weights, downloaded once into the torch hub
+            cache) or e.g. "ResNet18_Weights.IMAGENET1K_V1"; None trains the trunk from scratch
+            (small_cnn has no pretrained weights, so DEFAULT means None there).
+            Loading a checkpoint never downloads them (model.safetensors holds the weights).
+        backbone_norm: "frozen_batch_norm" (ImageNet statistics, as ACT), "group_norm" (trainable,
+            for a trunk from scratch), or "auto" (the former with weights, the latter without;
+            resolved when the config is built, so config.json records the concrete choice).
         dim_model, n_heads, dim_feedforward ([code] 3200), feedforward_activation, pre_norm, dropout:
             transformer sizes, as in ACT.
         n_encoder_layers, n_decoder_layers: Constrained Pose Transformer (4 / 7).
@@ -91,13 +99,17 @@ class GHCBCConfig(PreTrainedConfig):
         temporal_ensemble_coeff: m of Algorithm 2 (0.01 [code]); None executes plain chunks.
         latent_sample_at_inference: sample z ~ N(mu, sigma) at inference ([code], default True)
             instead of z = mu.
+        latent_prior_at_inference: z = 0, the prior mean, at inference (overrides the above): a
+            diagnostic; if success is unchanged, the HC latent carries nothing the policy uses.
 
     History vision features (training cost):
-        history_vision_mode: "exact" re-encodes the k history frames through the backbone with
-            gradient (paper-faithful); "cached" reads pooled projected features (detached) from a
-            per-dataset-frame cache written by every current-frame encoding, and encodes only the
-            misses (no gradient).
-        feature_cache_refresh_steps: cached entries older than this many training steps are misses.
+        history_vision_mode: "exact" loads the k history frames and re-encodes them through the
+            backbone with gradient (paper-faithful); "cached" loads only the current frame (as
+            ACT does) and reads the pooled projected features of past frames (detached) from a
+            per-dataset-frame cache written by every current-frame encoding; a past frame not in
+            the cache yet (first epoch) is masked out of the vision history.
+        feature_cache_refresh_steps: cached entries older than this many training steps are
+            misses; None (default): entries never expire (each is rewritten about once per epoch).
         feature_cache_size: number of dataset frames the cache holds initially (None: taken from
             ``dataset_meta.total_frames`` at construction, else grown on demand).
 
@@ -134,7 +146,8 @@ class GHCBCConfig(PreTrainedConfig):
     latent: str = "hcbc_actions_images"
 
     vision_backbone: str = "efficientnet_b0"
-    pretrained_backbone_weights: str | None = None
+    pretrained_backbone_weights: str | None = "DEFAULT"
+    backbone_norm: str = "auto"
     dim_model: int = 512
     n_heads: int = 8
     dim_feedforward: int = 3200
@@ -149,9 +162,10 @@ class GHCBCConfig(PreTrainedConfig):
 
     temporal_ensemble_coeff: float | None = 0.01
     latent_sample_at_inference: bool = True
+    latent_prior_at_inference: bool = False
 
     history_vision_mode: str = "exact"
-    feature_cache_refresh_steps: int = 1000
+    feature_cache_refresh_steps: int | None = None
     feature_cache_size: int | None = None
 
     gripper_close_threshold: float = DEFAULT_CLOSE_THRESHOLD
@@ -172,6 +186,7 @@ class GHCBCConfig(PreTrainedConfig):
             ("history_vision_mode", HISTORY_VISION_MODES),
             ("reconstruction_loss", RECONSTRUCTION_LOSSES),
             ("vision_backbone", SUPPORTED_BACKBONES),
+            ("backbone_norm", BACKBONE_NORMS),
         ):
             value = getattr(self, name)
             if value not in allowed:
@@ -216,11 +231,14 @@ class GHCBCConfig(PreTrainedConfig):
                 raise ValueError(
                     f"resize_shape={self.resize_shape} must be (H, W) with both >= {MIN_IMAGE_SIDE}, or None."
                 )
-        if self.feature_cache_refresh_steps < 1:
+        if self.feature_cache_refresh_steps is not None and self.feature_cache_refresh_steps < 1:
             raise ValueError(
                 f"feature_cache_refresh_steps={self.feature_cache_refresh_steps} must be >= 1 training steps."
             )
         check_thresholds(self.gripper_close_threshold, self.gripper_open_threshold)
+        if self.vision_backbone == "small_cnn" and self.pretrained_backbone_weights == "DEFAULT":
+            self.pretrained_backbone_weights = None  # it has no pretrained weights: DEFAULT is none
+        self.backbone_norm = resolve_norm(self.backbone_norm, self.pretrained_backbone_weights)
 
     @classmethod
     def cpu_preset(cls, **overrides: Any) -> "GHCBCConfig":
@@ -238,6 +256,23 @@ class GHCBCConfig(PreTrainedConfig):
     def uses_history_images(self) -> bool:
         """True when the HCBC encoder also sees the pooled vision features of past frames."""
         return self.latent == "hcbc_actions_images"
+
+    @property
+    def latent_inference(self) -> str:
+        """How z is drawn at inference: "prior" (z = 0), "sample" ([code]) or "mean" (z = mu)."""
+        if self.latent_prior_at_inference:
+            return "prior"
+        return "sample" if self.latent_sample_at_inference else "mean"
+
+    @property
+    def uses_frame_window(self) -> bool:
+        """True when the dataloader delivers the past frames (exact history mode)."""
+        return self.uses_history_images and self.history_vision_mode == "exact"
+
+    @property
+    def n_history_steps(self) -> int:
+        """k past steps in the action window (0 without the HCBC encoder)."""
+        return self.history_length if self.uses_history else 0
 
     @property
     def uses_state(self) -> bool:
@@ -269,14 +304,13 @@ class GHCBCConfig(PreTrainedConfig):
 
     @property
     def observation_delta_indices(self) -> list[int] | None:
-        # Past frames t-k..t for the vision history (cached mode still needs them for misses).
-        return list(range(-self.history_length, 1)) if self.uses_history_images else None
+        # Past frames t-k..t for the exact vision history; cached mode loads the current frame only.
+        return list(range(-self.history_length, 1)) if self.uses_frame_window else None
 
     @property
     def action_delta_indices(self) -> list[int]:
         # Past actions u_{t-k}..u_{t-1} for the HCBC encoder, then the future chunk u_t..u_{t+c-1}.
-        start = -self.history_length if self.uses_history else 0
-        return list(range(start, self.chunk_size))
+        return list(range(-self.n_history_steps, self.chunk_size))
 
     @property
     def reward_delta_indices(self) -> None:

@@ -3,9 +3,12 @@
 The embedding-caching idea of Past-Token Prediction (Torne et al. 2025): the pooled, projected
 feature of a frame (D values, detached) is stored when the frame is the *current* frame of a
 sample, keyed by its global dataset index, and reused when the frame later appears in another
-sample's history. Entries older than ``refresh_steps`` training steps (the backbone has moved on)
-and never-written entries are misses, which the caller encodes (without gradient) and writes.
-The buffers are not persistent: checkpoints do not carry the cache.
+sample's history. Only the current frame is loaded, so a miss cannot be encoded: never-written
+entries, and entries older than ``refresh_steps`` training steps when that is set, are misses,
+which the caller masks out of the history (the action slot of that step stays valid). With
+random sampling every frame is a current frame about once per epoch, so after the first epoch
+almost every entry is written and at most about an epoch old. The buffers are not persistent:
+checkpoints do not carry the cache.
 """
 
 import torch
@@ -15,7 +18,7 @@ from torch import nn
 class VisionFeatureCache(nn.Module):
     """Features (N, D) and the training step each entry was written at (-1: never)."""
 
-    def __init__(self, feature_dim: int, size: int, refresh_steps: int) -> None:
+    def __init__(self, feature_dim: int, size: int, refresh_steps: int | None) -> None:
         super().__init__()
         self.refresh_steps = refresh_steps
         self.register_buffer("features", torch.zeros(size, feature_dim), persistent=False)
@@ -31,14 +34,16 @@ class VisionFeatureCache(nn.Module):
         self.written_at = torch.cat([self.written_at, self.written_at.new_full((grow,), -1)])
 
     def lookup(self, index: torch.Tensor, step: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """Features of dataset frames ``index`` (N,) -> (N, D) and hit flags (N,) bool."""
+        """Features of dataset frames ``index`` (...) -> (..., D) and hit flags (...) bool."""
         self._ensure_size(int(index.max()))
         written_at = self.written_at[index]
-        hit = (written_at >= 0) & (step - written_at <= self.refresh_steps)
+        hit = written_at >= 0
+        if self.refresh_steps is not None:
+            hit &= step - written_at <= self.refresh_steps
         return self.features[index], hit
 
     def write(self, index: torch.Tensor, features: torch.Tensor, step: int) -> None:
-        """Store detached ``features`` (N, D) for dataset frames ``index`` (N,)."""
+        """Store detached ``features`` (N, D) for dataset frames ``index`` (N,) at training ``step``."""
         self._ensure_size(int(index.max()))
         self.features[index] = features.detach().to(self.features.dtype)
         self.written_at[index] = step

@@ -5,18 +5,19 @@ Learning". Authors' code: https://github.com/Boxjod/RLBench_RPT (this implementa
 past frames to the history, unlike that code's loader; see docs/policy.md).
 
 Layout (as LeRobot's ACT): the `PreTrainedPolicy` wrapper (history buffers, select_action,
-forward/loss), then the core `GHCBC` nn.Module, then helpers. The transformer layers, the 2-D
-sine embedding and the temporal ensembler are LeRobot's ACT building blocks.
+forward/loss), then the core `GHCBC` nn.Module. Input assembly (dataset windows, FIFOs, the
+feature cache) lives in :mod:`lerobot_ghcbc.policy.inputs`. The transformer layers, the 2-D sine
+embedding and the temporal ensembler are LeRobot's ACT building blocks.
 """
 
 from collections import deque
 from itertools import chain
+from pathlib import Path
 from typing import Any
 
 import torch
 import torch.nn.functional as F
 from huggingface_hub import ModelCard
-from lerobot.configs import NormalizationMode
 from lerobot.policies.act.modeling_act import (
     ACTDecoder,
     ACTEncoder,
@@ -26,16 +27,16 @@ from lerobot.policies.act.modeling_act import (
 )
 from lerobot.policies.pretrained import PreTrainedPolicy
 from safetensors import SafetensorError
-from safetensors.torch import load_file
 from torch import Tensor, nn
 
-from lerobot_ghcbc.constants import ACTION
-from lerobot_ghcbc.policy.backbones import build_backbone
+from lerobot_ghcbc.policy.backbones import build_backbone, weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.feature_cache import VisionFeatureCache
 from lerobot_ghcbc.policy.gripper import gripper_hysteresis
-from lerobot_ghcbc.policy.history import HistoryBuffer, history_valid_mask
-from lerobot_ghcbc.policy.pose_vectors import pose_vector, pose_vector_dim
+from lerobot_ghcbc.policy.history import HistoryBuffer
+from lerobot_ghcbc.policy.inputs import ModelInputs, current_poses, inference_inputs, training_inputs
+from lerobot_ghcbc.policy.normalization import gripper_denormalisation
+from lerobot_ghcbc.policy.pose_vectors import pose_vector_dim
 
 PAPER_CARD_TEXT = (
     "This is a **GHCBC** policy: geometrically and historically constrained behavior cloning from "
@@ -44,10 +45,8 @@ PAPER_CARD_TEXT = (
     "It extends ACT with pose vectors relative to the pose at the last gripper toggle (GCBC) and a "
     "KL-regularised history encoder over past wrist-camera features and actions (HCBC)."
 )
-
-# Names of the tensors the training and inference paths build for the core model (the parity
-# test compares them key by key).
-ModelInputs = dict[str, Tensor | list[Tensor] | None]
+# A latent dimension whose batch-mean KL to the prior is below this (nats) carries ~nothing.
+ACTIVE_LATENT_KL = 0.01
 
 
 class GHCBCPolicy(PreTrainedPolicy):
@@ -84,11 +83,10 @@ class GHCBCPolicy(PreTrainedPolicy):
         super().__init__(config)
         config.validate_features()
         self.config = config
-        self.image_key = config.resolved_image_key
         self.model = GHCBC(config)
 
-        # raw gripper command = normalised * scale + offset (see _gripper_denormalisation).
-        scale, offset = _gripper_denormalisation(config, dataset_stats)
+        # raw gripper command = normalised * scale + offset (see policy/normalization.py).
+        scale, offset = gripper_denormalisation(config, dataset_stats)
         self.register_buffer("gripper_action_scale", torch.tensor(scale, dtype=torch.float32))
         self.register_buffer("gripper_action_offset", torch.tensor(offset, dtype=torch.float32))
 
@@ -154,7 +152,7 @@ class GHCBCPolicy(PreTrainedPolicy):
 
     def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict[str, float]]:
         """Training loss (paper Algorithm 1): reconstruction over real future steps + β KL."""
-        inputs = self.build_training_inputs(batch)
+        inputs, loss_dict = self._training_inputs(batch)
         actions_hat, (mu, log_sigma_x2) = self.model(inputs)
         target = inputs["future_actions"]  # (B, chunk, A)
         valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
@@ -163,89 +161,43 @@ class GHCBCPolicy(PreTrainedPolicy):
         else:
             error = F.mse_loss(actions_hat, target, reduction="none")
         reconstruction = (error * valid).sum() / (valid.sum() * error.shape[-1]).clamp_min(1)
-        loss_dict = {"reconstruction_loss": reconstruction.item()}
+        loss_dict["reconstruction_loss"] = reconstruction.item()
         loss = reconstruction
         if mu is not None:
-            # KL(N(mu, sigma) || N(0, I)), summed over the latent, averaged over the batch (as ACT).
-            kld = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).sum(-1).mean()
+            # KL(N(mu, sigma) || N(0, I)) per latent dimension, averaged over the batch; summed
+            # over the latent as ACT does. A dimension near 0 nats carries nothing about its input.
+            kld_per_dim = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
+            kld = kld_per_dim.sum()
             loss_dict["kld_loss"] = kld.item()
+            loss_dict["kld_active_dims"] = int((kld_per_dim > ACTIVE_LATENT_KL).sum())
             loss = loss + self.config.kl_weight * kld
-        if "cache_hit_rate" in inputs:
-            loss_dict["feature_cache_hit_rate"] = float(inputs["cache_hit_rate"])
         return loss, loss_dict
 
-    # -- building the model inputs -----------------------------------------------------------
+    # -- building the model inputs (policy/inputs.py) ----------------------------------------
+
+    def _training_inputs(self, batch: dict[str, Tensor]) -> tuple[ModelInputs, dict[str, float]]:
+        """Training inputs; advances the feature cache's clock on a training forward."""
+        writes = self.feature_cache is not None and self.training
+        if writes:
+            self.training_step += 1
+        return training_inputs(self.config, self.model, batch, self.feature_cache, self.training_step, writes)
 
     def build_training_inputs(self, batch: dict[str, Tensor]) -> ModelInputs:
-        """Model inputs from a (preprocessed) dataset batch with the config's delta indices.
-
-        History slots come from the real past frames and actions of the window, masked by
-        ``steps_since_toggle`` and ``*_is_pad`` (see :mod:`lerobot_ghcbc.policy.history`).
-        """
-        config = self.config
-        self._check_annotations(batch)
-        images = batch[self.image_key]
-        current_image = images[:, -1] if config.uses_history_images else images  # (B, 3, H, W)
-        tokens, pos, pooled = self.model.encode_frames(self._prepare_images(current_image))
-        if self.feature_cache is not None and self.training:
-            self.training_step += 1
-
-        state = _current(batch.get(config.state_key), config.uses_history_images)
-        ee_pose = _current(batch.get(config.ee_pose_key), config.uses_history_images)
-        inputs: ModelInputs = {
-            "vision_tokens": tokens,
-            "vision_pos": pos,
-            "gc_inputs": self._gc_inputs(
-                state, ee_pose, batch.get(config.reference_state_key), batch.get(config.reference_ee_pose_key)
-            ),
-            "state": state,
-        }
-        actions, actions_is_pad = batch[ACTION], batch[f"{ACTION}_is_pad"]  # (B, S, A), (B, S)
-        k = config.history_length if config.uses_history else 0
-        inputs["future_actions"], inputs["future_is_pad"] = actions[:, k:], actions_is_pad[:, k:]
-        if not config.uses_history:
-            return inputs
-
-        history_is_pad = actions_is_pad[:, :k]
-        if config.uses_history_images:
-            history_is_pad = history_is_pad | batch[f"{self.image_key}_is_pad"][:, :k]
-        valid = history_valid_mask(batch[config.steps_since_toggle_key], history_is_pad, k)  # (B, k)
-        inputs["history_valid"] = valid
-        inputs["history_actions"] = actions[:, :k] * valid.unsqueeze(-1)  # (B, k, A)
-        if config.uses_history_images:
-            inputs["history_vision"] = self._history_vision(batch, images[:, :k], valid, pooled, inputs)
-        return inputs
+        """Model inputs from a (preprocessed) dataset batch with the config's delta indices."""
+        return self._training_inputs(batch)[0]
 
     def build_inference_inputs(self, batch: dict[str, Tensor]) -> tuple[ModelInputs, Tensor]:
-        """Model inputs for the current observation from the FIFOs and references.
-
-        Returns the inputs and the current frame's pooled vision feature (B, D). On the first
-        call after ``reset()`` the references are set to the current poses.
-        """
-        config = self.config
-        tokens, pos, pooled = self.model.encode_frames(self._prepare_images(batch[self.image_key]))
-        state = _batched(batch.get(config.state_key) if config.state_key else None)
-        ee_pose = _batched(batch.get(config.ee_pose_key) if config.ee_pose_key else None)
+        """Model inputs for the current observation from the FIFOs and references, and the
+        current frame's pooled feature (B, D). The first call after ``reset()`` sets the
+        references to the current poses."""
         if self._gripper_state is None:
+            state, ee_pose = current_poses(self.config, batch)
             self._reference_state = None if state is None else state.clone()
             self._reference_ee_pose = None if ee_pose is None else ee_pose.clone()
-            self._gripper_state = torch.zeros(tokens.shape[0], device=tokens.device)
-        inputs: ModelInputs = {
-            "vision_tokens": tokens,
-            "vision_pos": pos,
-            "gc_inputs": self._gc_inputs(state, ee_pose, self._reference_state, self._reference_ee_pose),
-            "state": state,
-        }
-        if config.uses_history:
-            action_dim = config.action_feature.shape[0]
-            feature_dim = config.dim_model if config.uses_history_images else None
-            actions, vision, valid = self.history.window(tokens.shape[0], action_dim, feature_dim, tokens)
-            inputs["history_actions"], inputs["history_vision"], inputs["history_valid"] = (
-                actions,
-                vision,
-                valid,
-            )
-        return inputs, pooled
+            some_pose = state if state is not None else ee_pose
+            self._gripper_state = torch.zeros(some_pose.shape[0], device=some_pose.device)
+        references = (self._reference_state, self._reference_ee_pose)
+        return inference_inputs(self.config, self.model, batch, references, self.history)
 
     def _after_execution(self, batch: dict[str, Tensor], action: Tensor, pooled: Tensor | None) -> None:
         """Algorithm 2 steps 4-5: push u_t and this frame's feature, then apply a gripper toggle."""
@@ -261,114 +213,34 @@ class GHCBCPolicy(PreTrainedPolicy):
         toggled = gripper_state != self._gripper_state  # (B,)
         if bool(toggled.any()):
             self.history.clear(toggled)
+            state, ee_pose = current_poses(config, batch)
             if self._reference_state is not None:
-                current = _batched(batch[config.state_key])
-                self._reference_state = torch.where(toggled[:, None], current, self._reference_state)
+                self._reference_state = torch.where(toggled[:, None], state, self._reference_state)
             if self._reference_ee_pose is not None:
-                current = _batched(batch[config.ee_pose_key])
-                self._reference_ee_pose = torch.where(toggled[:, None], current, self._reference_ee_pose)
+                self._reference_ee_pose = torch.where(toggled[:, None], ee_pose, self._reference_ee_pose)
         self._gripper_state = gripper_state
-
-    def _gc_inputs(
-        self,
-        state: Tensor | None,
-        ee_pose: Tensor | None,
-        reference_state: Tensor | None,
-        reference_ee_pose: Tensor | None,
-    ) -> list[Tensor]:
-        """Inputs of the GC tokens: [f_arm, f_ee] (gcbc), or the raw poses for the other rows."""
-        pose_input, gripper_index = self.config.pose_input, self.config.gripper_index
-        if pose_input == "gcbc":
-            return [
-                pose_vector(state, reference_state, gripper_index),  # concat(Δa_t, a_t) (B, 2Ds-1)
-                pose_vector(ee_pose, reference_ee_pose, gripper_index),  # concat(Δp_t, p_t) (B, 2De-1)
-            ]
-        return {"joint": [state], "ee": [ee_pose], "joint+ee": [state, ee_pose]}[pose_input]
-
-    def _history_vision(
-        self,
-        batch: dict[str, Tensor],
-        history_images: Tensor,
-        valid: Tensor,
-        pooled: Tensor,
-        inputs: ModelInputs,
-    ) -> Tensor:
-        """Pooled vision features of the valid history slots (B, k, D); zeros elsewhere.
-
-        exact: the history frames go through the backbone with gradient. cached: features come
-        from the per-frame cache; misses are encoded without gradient and written back.
-        """
-        batch_size, k = valid.shape
-        features = pooled.new_zeros(batch_size, k, pooled.shape[-1])
-        if self.feature_cache is None:
-            if bool(valid.any()):
-                features[valid] = self.model.encode_frames(self._prepare_images(history_images[valid]))[2]
-            return features
-
-        if "index" not in batch:
-            raise ValueError("history_vision_mode='cached' needs the dataset's 'index' in the batch.")
-        index = batch["index"].reshape(-1).long()  # (B,) global dataset frame index of o_t
-        step = self.training_step
-        if self.training:
-            self.feature_cache.write(index, pooled, step)
-        if not bool(valid.any()):
-            inputs["cache_hit_rate"] = torch.tensor(1.0)
-            return features
-        frame_index = index[:, None] - torch.arange(k, 0, -1, device=index.device)  # (B, k): t-k..t-1
-        cached, hit = self.feature_cache.lookup(frame_index[valid], step)
-        miss = ~hit
-        if bool(miss.any()):
-            with torch.no_grad():
-                encoded = self.model.encode_frames(self._prepare_images(history_images[valid][miss]))[2]
-            cached = cached.clone()
-            cached[miss] = encoded
-            if self.training:
-                self.feature_cache.write(frame_index[valid][miss], encoded, step)
-        features[valid] = cached.to(features.dtype)
-        inputs["cache_hit_rate"] = hit.float().mean()
-        return features
-
-    def _prepare_images(self, images: Tensor) -> Tensor:
-        """Optional in-policy resize to ``resize_shape`` (N, 3, H, W) -> (N, 3, H', W')."""
-        if self.config.resize_shape is None or tuple(images.shape[-2:]) == tuple(self.config.resize_shape):
-            return images
-        return F.interpolate(
-            images, size=tuple(self.config.resize_shape), mode="bilinear", align_corners=False
-        )
-
-    def _check_annotations(self, batch: dict[str, Tensor]) -> None:
-        config = self.config
-        needed = []
-        if config.pose_input == "gcbc":
-            needed += [config.reference_state_key, config.reference_ee_pose_key]
-        if config.uses_history:
-            needed.append(config.steps_since_toggle_key)
-        missing = [key for key in needed if key not in batch]
-        if missing:
-            raise ValueError(
-                f"The training batch lacks the GHCBC annotations {missing} (pose_input={config.pose_input!r}, "
-                f"latent={config.latent!r}). Annotate the dataset once with "
-                "`lerobot-ghcbc-annotate --root <dataset root>` (it writes reference poses and "
-                "steps since the last gripper toggle), then train again."
-            )
 
     # -- checkpoints and Hub -----------------------------------------------------------------
 
     @classmethod
-    def _load_as_safetensor(cls, model: "GHCBCPolicy", model_file: str, map_location: str, strict: bool):
-        """Load strictly: a corrupted or foreign model.safetensors raises instead of leaving a
-        half-initialised policy (LeRobot's default only logs missing keys)."""
+    def from_pretrained(cls, pretrained_name_or_path: str | Path, *, strict: bool = True, **kwargs: Any):
+        """LeRobot's loader, strict by default (a foreign or truncated model.safetensors raises
+        instead of leaving a half-initialised policy), and without downloading backbone weights
+        that model.safetensors holds anyway."""
         try:
-            state_dict = load_file(model_file, device="cpu")
-        except (SafetensorError, OSError) as error:
-            raise ValueError(f"{model_file} is not a readable safetensors file ({error}).") from error
-        try:
-            model.load_state_dict(state_dict, strict=True)
-        except RuntimeError as error:
+            with weights_from_checkpoint():
+                return super().from_pretrained(pretrained_name_or_path, strict=strict, **kwargs)
+        except SafetensorError as error:
             raise ValueError(
-                f"{model_file} does not hold the weights of this GHCBC configuration: {error}"
+                f"{pretrained_name_or_path}: model.safetensors is not a readable safetensors file ({error})."
             ) from error
-        return model.to(map_location)
+        except RuntimeError as error:
+            if "state_dict" not in str(error):
+                raise
+            raise ValueError(
+                f"{pretrained_name_or_path}: model.safetensors does not hold the weights of this GHCBC "
+                f"configuration: {error}"
+            ) from error
 
     def generate_model_card(self, *args: Any, **kwargs: Any) -> ModelCard:
         """LeRobot's model card with a paragraph naming the GHCBC paper."""
@@ -391,7 +263,9 @@ class GHCBC(nn.Module):
         self.config = config
         dim = config.dim_model
         action_dim = config.action_feature.shape[0]
-        self.backbone = build_backbone(config.vision_backbone, config.pretrained_backbone_weights)
+        self.backbone = build_backbone(
+            config.vision_backbone, config.pretrained_backbone_weights, config.backbone_norm
+        )
         self.vision_input_proj = nn.Conv2d(self.backbone.out_channels, dim, kernel_size=1)  # 1280 -> 512
         self.vision_pos_embed = ACTSinusoidalPositionEmbedding2d(dim // 2)
 
@@ -496,12 +370,12 @@ class GHCBC(nn.Module):
             padding = torch.cat([keep, inputs["future_is_pad"]], dim=1)
         else:
             parts = [cls]
+            masks = [torch.zeros(batch_size, 1, dtype=torch.bool, device=device)]
             if config.uses_history_images:
                 parts.append(inputs["history_vision"])  # (B, k, D) pooled past vision features
+                masks.append(~inputs["history_vision_valid"])  # also masks cache misses
             parts.append(self.latent_action_proj(inputs["history_actions"]))  # (B, k, D)
-            invalid = ~inputs["history_valid"]
-            masks = [torch.zeros(batch_size, 1, dtype=torch.bool, device=device)]
-            masks += [invalid] * (len(parts) - 1)
+            masks.append(~inputs["history_valid"])
             padding = torch.cat(masks, dim=1)  # (B, S) True = padding
         latent_in = torch.cat(parts, dim=1).transpose(0, 1)  # (S, B, D)
         cls_out = self.latent_encoder(
@@ -509,47 +383,10 @@ class GHCBC(nn.Module):
         )[0]  # (B, D)
         params = self.latent_output_proj(cls_out)
         mu, log_sigma_x2 = params[:, : config.latent_dim], params[:, config.latent_dim :]
-        if self.training or config.latent_sample_at_inference:
+        if self.training or config.latent_inference == "sample":
             z = mu + (log_sigma_x2 / 2).exp() * torch.randn_like(mu)  # reparameterisation
+        elif config.latent_inference == "prior":
+            z = torch.zeros_like(mu)  # diagnostic: the HC token without any history information
         else:
             z = mu
         return z, mu, log_sigma_x2
-
-
-def _current(pose: Tensor | None, windowed: bool) -> Tensor | None:
-    """The current step of a pose that may carry the observation window (B, k+1, D) -> (B, D)."""
-    if pose is None or not windowed:
-        return pose
-    return pose[:, -1]
-
-
-def _batched(pose: Tensor | None) -> Tensor | None:
-    """(D,) -> (1, D): LeRobot's AddBatchDimension step batches only ``observation.state``."""
-    return pose.unsqueeze(0) if pose is not None and pose.dim() == 1 else pose
-
-
-def _gripper_denormalisation(
-    config: GHCBCConfig, dataset_stats: dict[str, dict[str, Any]] | None
-) -> tuple[float, float]:
-    """(scale, offset) with raw gripper command = normalised * scale + offset, matching LeRobot's
-    UnnormalizerProcessorStep for the ACTION mode; (1, 0) without statistics (overwritten by
-    from_pretrained from model.safetensors)."""
-    index = config.gripper_index
-    stats = (dataset_stats or {}).get(ACTION)
-    mode = config.normalization_mapping.get("ACTION", NormalizationMode.IDENTITY)
-    if index is None or stats is None or mode is NormalizationMode.IDENTITY:
-        return 1.0, 0.0
-
-    def channel(name: str) -> float:
-        return float(torch.as_tensor(stats[name]).reshape(-1)[index])
-
-    if mode is NormalizationMode.MEAN_STD:
-        return channel("std"), channel("mean")
-    low, high = {
-        NormalizationMode.MIN_MAX: ("min", "max"),
-        NormalizationMode.QUANTILES: ("q01", "q99"),
-        NormalizationMode.QUANTILE10: ("q10", "q90"),
-    }[mode]
-    span = channel(high) - channel(low)
-    span = span if span != 0 else 1e-8  # LeRobot substitutes eps for a zero range
-    return span / 2, channel(low) + span / 2
