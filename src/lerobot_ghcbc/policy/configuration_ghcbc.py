@@ -10,6 +10,7 @@ from typing import Any
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.configs.types import FeatureType, PolicyFeature
 from lerobot.optim import AdamWConfig
+from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
 from lerobot_ghcbc.constants import (
     ACTION,
@@ -26,6 +27,12 @@ from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_T
 POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
 LATENTS = ("cvae", "none", "hcbc_actions", "hcbc_actions_images")
 HISTORY_VISION_MODES = ("exact", "cached")
+SCHEDULERS = ("constant", "cosine")
+# Cosine schedule: LeRobot scales warmup and decay to the run's --steps when that is shorter, so
+# these describe the shape (2 % warmup, decay to a tenth) of a paper-length run (~100k steps).
+COSINE_DECAY_STEPS = 100_000
+COSINE_WARMUP_STEPS = 2_000
+COSINE_FINAL_LR_FRACTION = 0.1
 RECONSTRUCTION_LOSSES = ("l1", "mse")
 SUPPORTED_BACKBONES = (
     "efficientnet_b0",
@@ -119,6 +126,8 @@ class GHCBCConfig(PreTrainedConfig):
     Loss and optimiser:
         reconstruction_loss: "l1" ([code], ACT) or "mse" (Algorithm 1). kl_weight: β (10).
         optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
+        scheduler: "constant" ([code], ACT) or "cosine" (LeRobot's cosine decay with warmup over
+            the run, to a tenth of the learning rate).
     """
 
     n_obs_steps: int = 1
@@ -177,6 +186,7 @@ class GHCBCConfig(PreTrainedConfig):
     optimizer_lr: float = 1e-5
     optimizer_weight_decay: float = 1e-4
     optimizer_lr_backbone: float = 1e-5
+    scheduler: str = "constant"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -187,6 +197,7 @@ class GHCBCConfig(PreTrainedConfig):
             ("reconstruction_loss", RECONSTRUCTION_LOSSES),
             ("vision_backbone", SUPPORTED_BACKBONES),
             ("backbone_norm", BACKBONE_NORMS),
+            ("scheduler", SCHEDULERS),
         ):
             value = getattr(self, name)
             if value not in allowed:
@@ -319,8 +330,15 @@ class GHCBCConfig(PreTrainedConfig):
     def get_optimizer_preset(self) -> AdamWConfig:
         return AdamWConfig(lr=self.optimizer_lr, weight_decay=self.optimizer_weight_decay)
 
-    def get_scheduler_preset(self) -> None:
-        return None
+    def get_scheduler_preset(self) -> CosineDecayWithWarmupSchedulerConfig | None:
+        if self.scheduler == "constant":
+            return None
+        return CosineDecayWithWarmupSchedulerConfig(
+            num_warmup_steps=COSINE_WARMUP_STEPS,
+            num_decay_steps=COSINE_DECAY_STEPS,
+            peak_lr=self.optimizer_lr,
+            decay_lr=self.optimizer_lr * COSINE_FINAL_LR_FRACTION,
+        )
 
     def validate_features(self) -> None:
         """Check the configured keys against ``input_features`` / ``output_features``."""

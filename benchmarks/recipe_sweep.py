@@ -1,0 +1,261 @@
+"""Find the CPU recipe by measurement: learning per CPU-minute on push_button (the cheap task).
+
+    python benchmarks/recipe_sweep.py                 # every variant not measured yet
+    python benchmarks/recipe_sweep.py --only A B      # chosen variants
+    python benchmarks/recipe_sweep.py --collect       # results/recipe.json + plot from what is on disk
+
+Each variant trains with `lerobot-train` on the recorded push_button demos (`python
+examples/reproduce.py record --tasks push_button`), saves 4 checkpoints, and each checkpoint is
+scored by `lerobot-eval` on 20 validation episodes (seeds 100000..). Training speed is LeRobot's
+own per-step timing (update + data seconds, averaged over the logged windows, so start-up and
+checkpoint writes are excluded); the CPU load average during the run is stored beside it, because a
+second heavy job distorts speeds here by 8-20x. Scores per variant: CPU-minutes to the first
+checkpoint at >= 80 %, and success at a 20-minute training budget (the last checkpoint within it).
+Resumable: a variant whose evaluations exist is not re-run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "examples"))
+from results_tools import wilson_interval, write_atomic  # noqa: E402
+
+from lerobot_ghcbc.datasets.video import best_video_backend  # noqa: E402
+from lerobot_ghcbc.presets import PRESETS  # noqa: E402
+
+RUNS = REPO / "outputs" / "recipe"
+DATA = REPO / "data"
+TASK = "push_button"
+EVAL_SEED = 100_000
+EVAL_EPISODES = 20
+BUDGET_MIN = 20.0
+TARGET = 80.0
+N_CHECKPOINTS = 4
+
+# name -> what differs from the CPU preset (small CNN with GroupNorm, d 256, 120 x 160, lr 1e-4,
+# constant schedule, batch 8, 50 demos, cached history). `policy` act = LeRobot's ACT.
+VARIANTS: dict[str, dict] = {
+    "A_small_cnn": {"policy": "ghcbc", "steps": 2400},
+    "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 2400, "overrides": {"resize_shape": "[64,80]"}},
+    "C_small_cnn_lr3e-4_cosine": {
+        "policy": "ghcbc",
+        "steps": 2400,
+        "overrides": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4, "scheduler": "cosine"},
+    },
+    "D_small_cnn_10demos": {"policy": "ghcbc", "steps": 2400, "episodes": 10},
+    "E_small_cnn_batch16": {"policy": "ghcbc", "steps": 1200, "batch_size": 16},
+    "F_resnet18_groupnorm": {"policy": "ghcbc", "steps": 1200, "overrides": {"vision_backbone": "resnet18"}},
+    "G_resnet18_frozenbn": {
+        "policy": "ghcbc",
+        "steps": 1200,
+        "overrides": {"vision_backbone": "resnet18", "backbone_norm": "frozen_batch_norm"},
+    },
+    "H_act_resnet18": {"policy": "act", "steps": 1200},
+    "I_small_cnn_exact_history": {
+        "policy": "ghcbc",
+        "steps": 2400,
+        "overrides": {"history_vision_mode": "exact"},
+    },
+    "J_row1_small_cnn": {
+        "policy": "ghcbc",
+        "space": "joint",
+        "steps": 2400,
+        "overrides": {"pose_input": "joint", "latent": "cvae", "ee_pose_key": "null"},
+    },
+}
+
+
+def bin_(name: str) -> str:
+    exe = Path(sys.executable).with_name(name)
+    return str(exe) if exe.exists() else name
+
+
+def env() -> dict[str, str]:
+    return {
+        **os.environ,
+        "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+        "HF_HUB_OFFLINE": "1",
+        "WANDB_MODE": "disabled",
+    }
+
+
+def train_command(name: str, spec: dict, device: str) -> list[str]:
+    space = spec.get("space", "ee_pose")
+    root = DATA / f"{TASK}_{space}"
+    steps = spec["steps"]
+    preset = "act_cpu" if spec["policy"] == "act" else "cpu"
+    flags = {**PRESETS[preset], **spec.get("overrides", {})}
+    cmd = [
+        bin_("lerobot-train"),
+        f"--policy.type={spec['policy']}",
+        *[f"--policy.{k}={'null' if v is None else v}" for k, v in flags.items()],
+        f"--dataset.repo_id=local/{root.name}",
+        f"--dataset.root={root}",
+        f"--dataset.video_backend={best_video_backend()}",
+        f"--policy.device={device}",
+        "--policy.push_to_hub=false",
+        "--wandb.enable=false",
+        f"--steps={steps}",
+        f"--save_freq={steps // N_CHECKPOINTS}",
+        f"--batch_size={spec.get('batch_size', 8)}",
+        "--num_workers=1",
+        "--log_freq=50",
+        "--seed=1000",
+        f"--output_dir={RUNS / name}",
+    ]
+    if "episodes" in spec:
+        cmd.append(f"--dataset.episodes=[{','.join(str(i) for i in range(spec['episodes']))}]")
+    return cmd
+
+
+LOG_LINE = re.compile(r"step:(\S+) .*?updt_s:([\d.]+) data_s:([\d.]+)")
+
+
+def step_seconds(log: Path) -> float | None:
+    """Mean seconds per training step from LeRobot's logged windows (update + data time)."""
+    windows = [float(u) + float(d) for _, u, d in LOG_LINE.findall(log.read_text())]
+    return sum(windows[1:]) / len(windows[1:]) if len(windows) > 1 else None  # first: warm-up
+
+
+def run_variant(name: str, spec: dict, device: str) -> None:
+    out = RUNS / name
+    log = RUNS / f"{name}.train.log"
+    if not (out / "checkpoints" / "last").exists():
+        if out.exists():
+            shutil.rmtree(out)
+        RUNS.mkdir(parents=True, exist_ok=True)
+        load_before = os.getloadavg()[0]
+        start = time.time()
+        with log.open("w") as f:
+            subprocess.run(train_command(name, spec, device), check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
+        meta = {"wall_s": round(time.time() - start, 1), "load_before": load_before, "load_after": os.getloadavg()[0]}
+        (out / "sweep_meta.json").write_text(json.dumps(meta))
+    space = spec.get("space", "ee_pose")
+    for ckpt in sorted((out / "checkpoints").glob("[0-9]*")):
+        dst = out / "eval" / ckpt.name
+        if (dst / "eval_info.json").exists():
+            continue
+        tmp = dst.with_name(dst.name + ".partial")
+        shutil.rmtree(tmp, ignore_errors=True)
+        cmd = [
+            bin_("lerobot-eval"),
+            f"--policy.path={ckpt / 'pretrained_model'}",
+            f"--policy.device={device}",
+            "--env.type=ghcbc_sawyer",
+            f"--env.task={TASK}",
+            f"--env.action_space={space}",
+            f"--eval.n_episodes={EVAL_EPISODES}",
+            "--eval.batch_size=2",
+            f"--seed={EVAL_SEED}",
+            f"--output_dir={tmp}",
+        ]
+        with (out / "eval.log").open("a") as f:
+            subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
+        tmp.rename(dst)
+
+
+def summarise(name: str, spec: dict) -> dict | None:
+    out = RUNS / name
+    points = []
+    for info in sorted((out / "eval").glob("[0-9]*/eval_info.json")):
+        overall = json.loads(info.read_text())["overall"]
+        n = int(overall["n_episodes"])
+        k = round(overall["pc_success"] * n / 100)
+        points.append({"step": int(info.parent.name), "pc_success": round(100 * k / n, 1), "n_episodes": n,
+                       "ci95": list(wilson_interval(k, n))})  # fmt: skip
+    if not points:
+        return None
+    seconds = step_seconds(RUNS / f"{name}.train.log")
+    meta = json.loads((out / "sweep_meta.json").read_text()) if (out / "sweep_meta.json").exists() else {}
+    for p in points:
+        p["cpu_minutes"] = round(p["step"] * seconds / 60, 2) if seconds else None
+    reached = [p for p in points if p["pc_success"] >= TARGET and p["cpu_minutes"] is not None]
+    within = [p for p in points if p["cpu_minutes"] is not None and p["cpu_minutes"] <= BUDGET_MIN]
+    return {
+        "name": name,
+        "policy": spec["policy"],
+        "dataset": f"data/{TASK}_{spec.get('space', 'ee_pose')}",
+        "demos": spec.get("episodes", 50),
+        "batch_size": spec.get("batch_size", 8),
+        "overrides": spec.get("overrides", {}),
+        "steps": spec["steps"],
+        "seconds_per_step": round(seconds, 4) if seconds else None,
+        "load_average": [meta.get("load_before"), meta.get("load_after")],
+        "curve": points,
+        "cpu_minutes_to_80": reached[0]["cpu_minutes"] if reached else None,
+        "success_at_budget": within[-1]["pc_success"] if within else None,
+        "budget_covered_minutes": points[-1]["cpu_minutes"],
+        "command": " ".join(train_command(name, spec, "cpu")).replace(f"{REPO}/", ""),
+    }
+
+
+def collect() -> Path:
+    entries = [e for name, spec in VARIANTS.items() if (e := summarise(name, spec))]
+    result = {
+        "task": TASK,
+        "date": dt.date.today().isoformat(),
+        "hardware": f"{os.cpu_count()} CPU cores, no GPU",
+        "eval": f"{EVAL_EPISODES} episodes per checkpoint, validation seeds {EVAL_SEED}..",
+        "budget_minutes": BUDGET_MIN,
+        "target_pc": TARGET,
+        "variants": entries,
+    }
+    path = REPO / "results" / "recipe.json"
+    write_atomic(path, json.dumps(result, indent=2) + "\n")
+    plot(entries, REPO / "results" / "recipe.png")
+    return path
+
+
+def plot(entries: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for e in entries:
+        xs = [p["cpu_minutes"] for p in e["curve"]]
+        if None in xs:
+            continue
+        ax.plot(xs, [p["pc_success"] for p in e["curve"]], marker="o", label=e["name"])
+    ax.axhline(TARGET, color="grey", ls=":", lw=1)
+    ax.axvline(BUDGET_MIN, color="grey", ls=":", lw=1)
+    ax.set_xlabel("training CPU-minutes (LeRobot's per-step time x steps)")
+    ax.set_ylabel(f"push_button success % ({EVAL_EPISODES} validation episodes)")
+    ax.set_ylim(-3, 103)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--only", nargs="+", choices=sorted(VARIANTS), help="variants to run (default: all)")
+    p.add_argument("--collect", action="store_true", help="only write results/recipe.json and the plot")
+    p.add_argument("--device", default=None, help="cuda, mps or cpu (default: the best available)")
+    a = p.parse_args(argv)
+    if not a.collect:
+        from lerobot_ghcbc.device import best_device
+
+        device = a.device or best_device()
+        for name in a.only or list(VARIANTS):
+            print(f"[sweep] {name}", flush=True)
+            run_variant(name, VARIANTS[name], device)
+            collect()
+    print(f"[sweep] wrote {collect()}")
+
+
+if __name__ == "__main__":
+    main()
