@@ -4,15 +4,8 @@ import numpy as np
 import pytest
 
 from lerobot_ghcbc.experts import make_expert
-from lerobot_ghcbc.experts.base import (
-    Waypoint,
-    hand_yaw,
-    min_jerk,
-    nearest_equivalent_yaw,
-    quat_angle,
-    slerp,
-    top_down_quat,
-)
+from lerobot_ghcbc.experts.base import Waypoint, hand_yaw, min_jerk, nearest_equivalent_yaw, top_down_quat
+from lerobot_ghcbc.quaternion import quat_angle, slerp
 
 # At 20 Hz: 0.1 rad per step = 2 rad/s, well below the Sawyer's 1.7-3.5 rad/s joint speed limits.
 MAX_JOINT_STEP_RAD = 0.1

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lerobot_ghcbc.quaternion import matrix_to_quat, quat_angle, slerp, y_axis_yaw
+
 GRIPPER_OPEN, GRIPPER_CLOSED = 0.0, 1.0
 _PEAK_VEL, _PEAK_ACC = 1.875, 5.774  # minimum-jerk peak speed and acceleration, in units of d/T, d/T²
 
@@ -40,23 +42,6 @@ def min_jerk(tau: np.ndarray) -> np.ndarray:
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
 
 
-def slerp(q0: np.ndarray, q1: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """(N, 4) spherical interpolation between unit quaternions q0 and q1 at fractions s (N,)."""
-    dot = float(np.dot(q0, q1))
-    if dot < 0.0:  # q and -q are the same rotation: take the short way
-        q1, dot = -q1, -dot
-    theta = np.arccos(min(dot, 1.0))
-    if theta < 1e-6:
-        return np.repeat(q0[None], len(s), axis=0)
-    out = (np.sin((1.0 - s) * theta)[:, None] * q0 + np.sin(s * theta)[:, None] * q1) / np.sin(theta)
-    return out / np.linalg.norm(out, axis=1, keepdims=True)
-
-
-def quat_angle(q0: np.ndarray, q1: np.ndarray) -> float:
-    """Rotation angle (rad) between two unit quaternions."""
-    return 2.0 * float(np.arccos(min(abs(float(np.dot(q0, q1))), 1.0)))
-
-
 def top_down_quat(yaw: float) -> np.ndarray:
     """Hand pointing straight down (hand +z = world −z), fingers closing along (cos yaw, sin yaw, 0).
 
@@ -67,30 +52,9 @@ def top_down_quat(yaw: float) -> np.ndarray:
     return matrix_to_quat(np.column_stack([np.cross(y, z), y, z]))
 
 
-def matrix_to_quat(m: np.ndarray) -> np.ndarray:
-    """Rotation matrix -> unit quaternion (x, y, z, w), w >= 0."""
-    w = np.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
-    x = np.sqrt(max(0.0, 1.0 + m[0, 0] - m[1, 1] - m[2, 2])) / 2.0
-    y = np.sqrt(max(0.0, 1.0 - m[0, 0] + m[1, 1] - m[2, 2])) / 2.0
-    z = np.sqrt(max(0.0, 1.0 - m[0, 0] - m[1, 1] + m[2, 2])) / 2.0
-    x = np.copysign(x, m[2, 1] - m[1, 2])
-    y = np.copysign(y, m[0, 2] - m[2, 0])
-    z = np.copysign(z, m[1, 0] - m[0, 1])
-    q = np.array([x, y, z, w])
-    return q / np.linalg.norm(q)
-
-
-def quat_yaw(q: np.ndarray) -> float:
-    """Yaw (rad) of a rotation's x axis projected on the table, for objects that only turn about z."""
-    x, y, z, w = q
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
-
-
 def hand_yaw(q: np.ndarray) -> float:
     """Yaw (rad) of the hand's finger-closing axis (+y) projected on the table, the `top_down_quat` yaw."""
-    x, y, z, w = q
-    y_axis = np.array([2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x)])
-    return float(np.arctan2(y_axis[1], y_axis[0]))
+    return y_axis_yaw(q)
 
 
 def nearest_equivalent_yaw(yaw: float, reference: float, period: float) -> float:

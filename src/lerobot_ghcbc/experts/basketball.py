@@ -8,7 +8,6 @@ tipped away from the robot base): the wrist sits closer to the base and the elbo
 (`right_j3` >= ~0.7 rad); the released ball still falls straight down.
 """
 
-import mujoco
 import numpy as np
 
 from lerobot_ghcbc.experts.base import (
@@ -20,6 +19,7 @@ from lerobot_ghcbc.experts.base import (
     raised,
     top_down_quat,
 )
+from lerobot_ghcbc.quaternion import axis_angle_quat, quat_multiply
 
 GRASP_ABOVE_CENTRE = 0.004  # m: pinch point just above the ball centre, fingertips clear of the table
 APPROACH_HEIGHT = 0.06  # m above the grasp where the slow final descent starts
@@ -33,11 +33,7 @@ def tilted_outward(q: np.ndarray, position: np.ndarray, angle: float) -> np.ndar
     direction, so a downward approach axis tips away from the robot base."""
     radial = np.r_[position[:2], 0.0] / np.linalg.norm(position[:2])
     axis = np.cross(radial, [0.0, 0.0, 1.0])
-    rot = np.empty(4)
-    mujoco.mju_axisAngle2Quat(rot, axis, angle)
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, rot, np.r_[q[3], q[:3]])
-    return np.r_[out[1:], out[0]]
+    return quat_multiply(axis_angle_quat(axis, angle), q)
 
 
 class BasketballExpert(WaypointExpert):

@@ -9,10 +9,10 @@ from lerobot_ghcbc.experts.base import (
     WaypointExpert,
     hand_yaw,
     nearest_equivalent_yaw,
-    quat_yaw,
     raised,
     top_down_quat,
 )
+from lerobot_ghcbc.quaternion import quat_yaw
 
 APPROACH_HEIGHT = 0.10  # m above the block centre before descending
 CARRY_HEIGHT = 0.20  # m, pinch height while carrying (block clear of box walls and other blocks)
