@@ -13,6 +13,7 @@ import numpy as np
 
 from lerobot_ghcbc.constants import TASKS
 from lerobot_ghcbc.experts import make_expert
+from lerobot_ghcbc.experts.rollout import rollout
 
 MEASURE_STEP_LIMIT = 400  # steps, well above any expert plan; success after it counts as failure
 
@@ -26,17 +27,12 @@ def evaluate_task(task: str, seeds: range, step_limit: int = MEASURE_STEP_LIMIT)
     lengths, failed, max_joint_step = [], [], 0.0
     start = time.perf_counter()
     for seed in seeds:
-        obs, _ = env.reset(seed=seed)
-        expert.reset(env, obs)
-        previous = obs["agent_pos"][:7]
-        terminated = truncated = False
         steps = 0
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(expert.act(obs))
+        for step in rollout(env, expert, seed):
             steps += 1
-            max_joint_step = max(max_joint_step, float(np.abs(obs["agent_pos"][:7] - previous).max()))
-            previous = obs["agent_pos"][:7]
-        if info["is_success"]:
+            joint_step = np.abs(step.next_obs["agent_pos"][:7] - step.obs["agent_pos"][:7]).max()
+            max_joint_step = max(max_joint_step, float(joint_step))
+        if step.info["is_success"]:
             lengths.append(steps)
         else:
             failed.append(seed)
