@@ -1,12 +1,16 @@
-"""The package as users install it: a built wheel carries the MJCF world, and the policy part
-works without the simulator extra (mujoco / mink absent)."""
+"""The package as users install it: LeRobot's discovery registers the policy, the env config and the
+gym ids without the simulator extra (mujoco / mink absent); a built wheel carries the MJCF world
+and the licence files."""
 
 from __future__ import annotations
 
+import fnmatch
 import os
 import subprocess
 import sys
 import textwrap
+import tomllib
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -40,6 +44,7 @@ sys.meta_path.insert(0, _NoSim())
 
 
 def test_plugin_registers_without_simulator() -> None:
+    """The one registration test: a fresh interpreter, as the CLIs start, with the [sim] extra absent."""
     out = _run(
         BLOCK_SIM
         + """
@@ -47,17 +52,30 @@ from lerobot.utils.import_utils import register_third_party_plugins
 register_third_party_plugins()
 from lerobot.configs.policies import PreTrainedConfig
 from lerobot.envs.configs import EnvConfig
-from lerobot.policies.factory import get_policy_class
+from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 assert "ghcbc" in PreTrainedConfig.get_known_choices(), PreTrainedConfig.get_known_choices()
 assert "ghcbc_sawyer" in EnvConfig.get_known_choices()
 cls = get_policy_class("ghcbc")
+pre, post = make_pre_post_processors(PreTrainedConfig.get_choice_class("ghcbc")())
+steps = [type(step).__name__ for step in pre.steps]
+assert "ReferencePoseNormalizerStep" in steps, steps
 import gymnasium as gym
-assert "lerobot_ghcbc/sort-v0" in gym.registry
+assert all(f"lerobot_ghcbc/{task}-v0" in gym.registry for task in ("sort", "push_button", "basketball"))
 assert "mujoco" not in sys.modules and "mink" not in sys.modules
 print(cls.__name__)
 """
     )
     assert out.strip().endswith("GHCBCPolicy")
+
+
+def test_package_data_globs_match_files() -> None:
+    """Every package-data pattern ships something: a pattern that matches nothing hides a missing file."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    for package, patterns in config["package-data"].items():
+        folder = REPO / config["package-dir"][package]
+        names = [p.name for p in folder.iterdir() if p.is_file()]
+        for pattern in patterns:
+            assert fnmatch.filter(names, pattern), f"{package}: {pattern!r} matches nothing in {folder}"
 
 
 def test_lerobot_train_help_lists_ghcbc() -> None:
@@ -76,6 +94,9 @@ def test_wheel_ships_mjcf_and_works_non_editable(tmp_path: Path) -> None:
         timeout=300,
     )
     (wheel,) = wheel_dir.glob("lerobot_policy_ghcbc-*.whl")
+    with zipfile.ZipFile(wheel) as archive:
+        licence_files = {Path(n).name for n in archive.namelist() if ".dist-info/licenses/" in n}
+    assert {"LICENSE", "NOTICE"} <= licence_files, licence_files
     target = tmp_path / "site"
     subprocess.run(
         [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],

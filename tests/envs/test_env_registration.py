@@ -1,21 +1,9 @@
-"""Registration: importing the package stays MuJoCo-free; LeRobot's make_env builds async vector envs."""
+"""The env config: its features and errors; LeRobot's make_env builds async vector envs from it.
 
-import subprocess
-import sys
+(That registration needs no simulator is tested once, in tests/test_packaging.py.)
+"""
 
 import pytest
-
-
-def test_import_does_not_load_the_simulator() -> None:
-    code = (
-        "import sys, gymnasium as gym, lerobot_ghcbc\n"
-        "from lerobot.envs.configs import EnvConfig\n"
-        "assert 'lerobot_ghcbc/sort-v0' in gym.registry\n"
-        "assert EnvConfig.get_choice_class('ghcbc_sawyer')\n"
-        "bad = [m for m in ('mujoco', 'mink') if m in sys.modules]\n"
-        "assert not bad, bad\n"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_config_features_and_errors() -> None:
