@@ -268,6 +268,8 @@ class GHCBC(nn.Module):
         )
         self.vision_input_proj = nn.Conv2d(self.backbone.out_channels, dim, kernel_size=1)  # 1280 -> 512
         self.vision_pos_embed = ACTSinusoidalPositionEmbedding2d(dim // 2)
+        self._pos_cache: Tensor | None = None
+        self._pos_cache_key: tuple | None = None
 
         # GC tokens: one linear layer per pose token (15 -> 512 for f_arm and f_ee).
         self.gc_input_projs = nn.ModuleList(nn.Linear(width, dim) for width in self._gc_widths(config))
@@ -325,9 +327,17 @@ class GHCBC(nn.Module):
         """Frames (N, 3, H, W) -> vision tokens (N, h w, D), their 2-D sine embedding (1, h w, D)
         and the pooled feature (N, D) = mean over the h w tokens (the history's per-frame vector)."""
         feature_map = self.backbone(images)  # (N, C, h, w)
-        pos = self.vision_pos_embed(feature_map).to(feature_map.dtype)  # (1, D, h, w)
         tokens = self.vision_input_proj(feature_map).flatten(2).transpose(1, 2)  # (N, h w, D)
-        return tokens, pos.flatten(2).transpose(1, 2), tokens.mean(dim=1)
+        return tokens, self._vision_pos(feature_map), tokens.mean(dim=1)
+
+    def _vision_pos(self, feature_map: Tensor) -> Tensor:
+        """The 2-D sine embedding (1, h w, D); it depends only on (h, w), so it is computed once
+        per size instead of every step (its sin/cos were ~2 % of select_action)."""
+        key = (*feature_map.shape[-2:], feature_map.dtype, feature_map.device)
+        if self._pos_cache_key != key:
+            pos = self.vision_pos_embed(feature_map[:1]).to(feature_map.dtype)  # (1, D, h, w)
+            self._pos_cache, self._pos_cache_key = pos.flatten(2).transpose(1, 2), key
+        return self._pos_cache
 
     def forward(self, inputs: ModelInputs) -> tuple[Tensor, tuple[Tensor | None, Tensor | None]]:
         """Chunk (B, chunk_size, A) and the latent's (mu, 2 log sigma) (B, latent_dim) or Nones."""

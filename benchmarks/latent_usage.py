@@ -1,0 +1,75 @@
+"""Is the history used? Per-dimension KL of GHCBC's HC latent to its prior, per checkpoint.
+
+    python benchmarks/latent_usage.py --run outputs/recipe/A_small_cnn --root data/push_button_ee_pose
+
+For every checkpoint of a lerobot-train run, the posterior N(mu, sigma) of the HCBC encoder is
+computed on the same fixed dataset samples (with their real history windows), and the batch-mean
+KL(N(mu, sigma) || N(0, I)) is reported per latent dimension. A dimension below 0.01 nats carries
+nothing about its input; when every dimension is there, the HC token is the same for every
+history and the HCBC branch only adds noise (posterior collapse). Writes <run>/latent_usage.json.
+The behavioural check beside it: evaluate the checkpoint again with
+`--policy.latent_prior_at_inference=true` (z = 0) and compare the success rates.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import torch
+
+ACTIVE_NATS = 0.01
+
+
+def latent_kl_per_dim(model_dir: Path, root: Path, n_samples: int, seed: int) -> list[float]:
+    from lerobot.datasets.factory import resolve_delta_timestamps
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
+    from lerobot.policies.factory import make_pre_post_processors
+
+    from lerobot_ghcbc.datasets.video import best_video_backend
+    from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+
+    policy = GHCBCPolicy.from_pretrained(model_dir).eval()
+    if not policy.config.uses_history:
+        raise ValueError(f"{model_dir}: latent={policy.config.latent!r} has no HC latent to inspect.")
+    repo_id = f"local/{root.name}"
+    meta = LeRobotDatasetMetadata(repo_id, root=root)
+    # Exact windows, whatever mode trained it: the question is what the encoder makes of real history.
+    policy.config.history_vision_mode = "exact"
+    policy.feature_cache = None
+    deltas = resolve_delta_timestamps(policy.config, meta)
+    dataset = LeRobotDataset(repo_id, root=root, delta_timestamps=deltas, video_backend=best_video_backend())
+    pre, _ = make_pre_post_processors(policy.config, pretrained_path=str(model_dir))
+    index = torch.randperm(len(dataset), generator=torch.Generator().manual_seed(seed))[:n_samples]
+    batch = pre(torch.utils.data.default_collate([dataset[int(i)] for i in index]))
+    with torch.no_grad():
+        inputs = policy.build_training_inputs(batch)
+        _, (mu, log_sigma_x2) = policy.model(inputs)
+    kl = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
+    return [round(float(v), 5) for v in kl]
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--run", type=Path, required=True, help="a lerobot-train output_dir")
+    p.add_argument("--root", type=Path, required=True, help="the dataset it was trained on")
+    p.add_argument("--samples", type=int, default=64)
+    p.add_argument("--seed", type=int, default=0)
+    a = p.parse_args(argv)
+    ckpts = sorted(d for d in (a.run / "checkpoints").glob("[0-9]*") if (d / "pretrained_model").is_dir())
+    if not ckpts:
+        p.error(f"--run {a.run}: no checkpoints/<step>/pretrained_model inside; pass a lerobot-train output_dir")
+    rows = []
+    for ckpt in ckpts:
+        kl = latent_kl_per_dim(ckpt / "pretrained_model", a.root, a.samples, a.seed)
+        rows.append({"step": int(ckpt.name), "kl_per_dim": kl, "kl_total": round(sum(kl), 4),
+                     "active_dims": sum(v > ACTIVE_NATS for v in kl)})  # fmt: skip
+        print(f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims")
+    out = a.run / "latent_usage.json"
+    out.write_text(json.dumps({"samples": a.samples, "active_threshold_nats": ACTIVE_NATS, "checkpoints": rows}, indent=1))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
