@@ -19,6 +19,7 @@ from lerobot_ghcbc.constants import (
     TASKS,
     WRIST_CAMERA,
 )
+from lerobot_ghcbc.errors import surface_config_errors
 
 
 def _make_env(task: str, kwargs: dict) -> gym.Env:
@@ -64,6 +65,7 @@ class SawyerEnvConfig(EnvConfig):
         }
     )
 
+    @surface_config_errors("env")
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise ValueError(f"env.task={self.task!r} is unknown; valid choices: {list(TASKS)}")
@@ -73,6 +75,10 @@ class SawyerEnvConfig(EnvConfig):
             )
         if self.fps != 20:
             raise ValueError("env.fps is fixed at 20 (the env's control rate, dt = 0.05 s); leave it at 20")
+        if self.episode_length is not None and self.episode_length < 1:
+            raise ValueError(
+                f"env.episode_length={self.episode_length} must be >= 1 env steps, or null for the task's default"
+            )
 
     @property
     def package_name(self) -> str:

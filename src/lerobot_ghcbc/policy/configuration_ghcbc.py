@@ -20,6 +20,7 @@ from lerobot_ghcbc.constants import (
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
 )
+from lerobot_ghcbc.errors import surface_config_errors
 from lerobot_ghcbc.policy import processor_steps  # noqa: F401  (registers the reference normaliser)
 from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS, resolve_norm
 from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
@@ -43,6 +44,8 @@ SUPPORTED_BACKBONES = (
     "resnet50",
     "small_cnn",
 )
+# The names check_thresholds' message uses for the two gripper fields (to spell them as flags).
+THRESHOLD_FIELDS = {"open_threshold": "gripper_open_threshold", "close_threshold": "gripper_close_threshold"}
 # Backbones downsample by 32: smaller images leave an empty feature map.
 MIN_IMAGE_SIDE = 32
 
@@ -188,6 +191,7 @@ class GHCBCConfig(PreTrainedConfig):
     optimizer_lr_backbone: float = 1e-5
     scheduler: str = "constant"
 
+    @surface_config_errors("policy", aliases=THRESHOLD_FIELDS)
     def __post_init__(self) -> None:
         super().__post_init__()
         for name, allowed in (
@@ -340,6 +344,7 @@ class GHCBCConfig(PreTrainedConfig):
             decay_lr=self.optimizer_lr * COSINE_FINAL_LR_FRACTION,
         )
 
+    @surface_config_errors("policy")
     def validate_features(self) -> None:
         """Check the configured keys against ``input_features`` / ``output_features``."""
         available = sorted(self.input_features)
