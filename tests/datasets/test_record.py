@@ -176,7 +176,7 @@ def test_joint_and_ee_datasets_share_trajectories_and_joint_replay_succeeds(reco
     env.close()
 
 
-def test_existing_root_refused_unless_overwrite(record_dataset, tmp_path, capsys):
+def test_overwrite_replaces_only_a_dataset(tmp_path, capsys):
     root = tmp_path / "ds"
     root.mkdir()
     (root / "keep.txt").write_text("old")
@@ -192,11 +192,23 @@ def test_existing_root_refused_unless_overwrite(record_dataset, tmp_path, capsys
         "png",
     ]
     assert record_module.main(argv) == 2
-    assert ("already exists" in capsys.readouterr().err and "--overwrite" in capsys.readouterr().err) or True
-    assert (root / "keep.txt").exists()
+    err = capsys.readouterr().err
+    assert "already exists" in err and "--overwrite" in err
+    assert record_module.main([*argv, "--overwrite"]) == 2  # unrelated files: never deleted
+    assert "is not a LeRobotDataset" in capsys.readouterr().err
+    assert (root / "keep.txt").read_text() == "old"
+
+    (root / "keep.txt").unlink()  # an empty directory may be replaced
     assert record_module.main([*argv, "--overwrite"]) == 0
-    assert not (root / "keep.txt").exists()
+    before = _tree_hashes(root, "**/*")
+    assert record_module.main([*argv, "--overwrite", "--seed", "1"]) == 0  # a dataset is replaced
+    assert _tree_hashes(root, "**/*") != before
     assert LeRobotDataset("local/x", root=root).num_episodes == 1
+
+    (root / "data" / "notes.txt").write_text("mine")  # a dataset holding a foreign file is refused
+    assert record_module.main([*argv, "--overwrite"]) == 2
+    assert "data/notes.txt" in capsys.readouterr().err
+    assert (root / "data" / "notes.txt").exists()
     assert [p.name for p in tmp_path.iterdir()] == ["ds"]  # no staging dir left behind
 
 

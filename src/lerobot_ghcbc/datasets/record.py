@@ -34,8 +34,10 @@ from lerobot_ghcbc.datasets.storage import (
     atomic_output_dir,
     check_output_root,
     dir_size_bytes,
+    no_per_episode_bars,
     raise_on_sigterm,
 )
+from lerobot_ghcbc.errors import HelpFormatter, fail
 
 IMAGE_MODES = ("video", "png")
 # AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
@@ -122,22 +124,36 @@ class RecordConfig:
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
-            raise ValueError(f"Unknown task {self.task!r}; choose one of {', '.join(TASKS)}")
+            raise ValueError(f"--task {self.task!r} is unknown; choose one of {', '.join(TASKS)}")
         if self.action_space not in ACTION_SPACES:
             raise ValueError(
-                f"Unknown action space {self.action_space!r}; choose one of {', '.join(ACTION_SPACES)}"
+                f"--action-space {self.action_space!r} is unknown; choose one of {', '.join(ACTION_SPACES)}"
             )
         if self.images not in IMAGE_MODES:
-            raise ValueError(f"Unknown image storage {self.images!r}; choose one of {', '.join(IMAGE_MODES)}")
+            raise ValueError(f"--images {self.images!r} is unknown; choose one of {', '.join(IMAGE_MODES)}")
         if self.num_episodes <= 0:
-            raise ValueError(f"--num-episodes must be positive, got {self.num_episodes}")
+            raise ValueError(f"--num-episodes must be positive (>= 1), got {self.num_episodes}")
         if self.seed < 0:
             raise ValueError(f"--seed must be >= 0, got {self.seed}")
+        if self.images == "video" and not _is_video_encoder(self.vcodec):
+            # Checked here: LeRobot would only fail when encoding the first episode.
+            raise ValueError(
+                f"--vcodec {self.vcodec!r} is not a video encoder of this PyAV build; use e.g. {DEFAULT_VCODEC}"
+            )
         self.root = Path(self.root)
         if self.repo_id is None:
             self.repo_id = f"local/ghcbc_sawyer_{self.task}_{self.action_space}"
         if self.max_seed_tries is None:
             self.max_seed_tries = 2 * self.num_episodes + 10
+
+
+def _is_video_encoder(name: str) -> bool:
+    import av
+
+    try:
+        return av.codec.Codec(name, "w").type == "video"
+    except ValueError:  # av's UnknownCodecError
+        return False
 
 
 def record(cfg: RecordConfig) -> dict:
@@ -154,7 +170,7 @@ def record(cfg: RecordConfig) -> dict:
     use_videos = cfg.images == "video"
     start = time.perf_counter()
     kept, failed, frames = [], [], 0
-    with atomic_output_dir(cfg.root, cfg.overwrite) as staging:
+    with atomic_output_dir(cfg.root, cfg.overwrite) as staging, no_per_episode_bars():
         dataset = LeRobotDataset.create(
             repo_id=cfg.repo_id,
             fps=fps,
@@ -222,10 +238,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="lerobot-ghcbc-record",
         description="Record scripted-expert demonstrations of a Sawyer task into a LeRobotDataset (v3.0).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
     p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS)}")
-    p.add_argument("--root", type=Path, required=True, help="output dataset directory (must not exist)")
+    p.add_argument(
+        "--root",
+        type=Path,
+        required=True,
+        help="output dataset directory: a new path, or an existing dataset with --overwrite",
+    )
     p.add_argument("--num-episodes", type=int, default=50, help="successful episodes to keep")
     p.add_argument("--action-space", default="ee_pose", help=f"one of: {', '.join(ACTION_SPACES)}")
     p.add_argument("--repo-id", default=None, help="default: local/ghcbc_sawyer_<task>_<action-space>")
@@ -235,7 +256,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--images", default="video", help=f"wrist image storage, one of: {', '.join(IMAGE_MODES)}")
     p.add_argument("--vcodec", default=DEFAULT_VCODEC, help="video codec (PyAV encoder) for --images video")
     p.add_argument(
-        "--overwrite", action="store_true", help="replace an existing --root once the new one is done"
+        "--overwrite",
+        action="store_true",
+        help="replace an existing --root dataset once the new one is done (refused for anything else)",
     )
     p.add_argument("--push-to-hub", action="store_true", help="upload with LeRobotDataset.push_to_hub")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -262,14 +285,15 @@ def main(argv: list[str] | None = None) -> int:
         )
         check_output_root(cfg.root, cfg.overwrite)
     except (ValueError, DatasetExistsError) as e:
-        print(f"lerobot-ghcbc-record: error: {e}", file=sys.stderr)
-        return 2
+        return fail("lerobot-ghcbc-record", e)
     raise_on_sigterm()
     try:
         summary = record(cfg)
     except KeyboardInterrupt:
         print("lerobot-ghcbc-record: interrupted; nothing was written to --root", file=sys.stderr)
         return 130
+    except OSError as e:  # e.g. --root on a read-only or full disk: the staging dir is already gone
+        return fail("lerobot-ghcbc-record", f"--root {cfg.root}: {e}")
     print(
         f"Recorded {summary['episodes']} episodes ({summary['frames']} frames) of {summary['task']} "
         f"[{summary['action_space']}] to {summary['root']} in {summary['seconds']:.1f} s; "
