@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from lerobot_ghcbc.policy.configuration_ghcbc import CPU_PRESET
@@ -77,12 +78,17 @@ def as_cli_flags(name: str) -> list[str]:
     return [f"--policy.{k}={_fmt(v)}" for k, v in PRESETS[name].items()]
 
 
-def main(argv: list[str] | None = None) -> None:
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) != 1:
-        raise SystemExit(f"usage: python -m lerobot_ghcbc.presets {{{'|'.join(PRESETS)}}}")
-    print(" ".join(as_cli_flags(args[0])))
+def main(argv: list[str] | None = None) -> int:
+    """Print the preset's flags on one line; a bad name is an argparse error naming the choices."""
+    p = argparse.ArgumentParser(
+        prog="python -m lerobot_ghcbc.presets",
+        description="Print a named set of --policy.* flags for lerobot-train.",
+    )
+    p.add_argument("preset", choices=list(PRESETS), help="the preset's name")
+    args = p.parse_args(sys.argv[1:] if argv is None else argv)
+    print(" ".join(as_cli_flags(args.preset)))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,11 +1,26 @@
-"""`lerobot-ghcbc-annotate` reproduces the recorder's annotations on a dataset that lacks them."""
+"""`lerobot-ghcbc-annotate` reproduces the recorder's annotations on a dataset that lacks them, and
+works on other layouts (no EE pose, another gripper channel, state = EE pose, a 4-D state)."""
+
+from pathlib import Path
 
 import numpy as np
+import pytest
+from lerobot.configs.types import FeatureType
 from lerobot.datasets.dataset_tools import remove_feature
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
+from lerobot.utils.feature_utils import dataset_to_policy_features
 
-from lerobot_ghcbc.constants import REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
+from lerobot_ghcbc.constants import (
+    ACTION,
+    OBS_EE_POSE,
+    OBS_STATE,
+    REFERENCE_EE_POSE,
+    REFERENCE_STATE,
+    STEPS_SINCE_TOGGLE,
+)
 from lerobot_ghcbc.datasets import annotate
+from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+from lerobot_ghcbc.segments import segment_annotations
 
 ANNOTATIONS = [REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE]
 
@@ -33,4 +48,108 @@ def test_annotate_matches_recorder(record_dataset, tmp_path, capsys):
     assert annotate.main(argv) == 2  # existing output refused
     assert "already exists" in capsys.readouterr().err
     assert annotate.main([*argv[:4], "--output-root", str(tmp_path / "x"), "--state-key", "nope"]) == 2
-    assert "'nope' not in the dataset" in capsys.readouterr().err
+    assert "--state-key 'nope' is not a vector feature" in capsys.readouterr().err
+
+
+def make_foreign_dataset(
+    root: Path,
+    state_dim: int = 8,
+    ee_pose: bool = True,
+    gripper_index: int = 7,
+    action_names: list | None = None,
+) -> LeRobotDataset:
+    """A small LeRobotDataset without annotations, as another recorder writes it: tiny PNG camera
+    `observation.image`, a `state_dim` state, maybe an EE pose, the gripper command at `gripper_index`."""
+    action_dim = max(state_dim, gripper_index + 1)
+    features = {
+        "observation.image": {"dtype": "image", "shape": (8, 8, 3), "names": ["height", "width", "channels"]},
+        OBS_STATE: {"dtype": "float32", "shape": (state_dim,), "names": None},
+        ACTION: {"dtype": "float32", "shape": (action_dim,), "names": action_names},
+    }
+    if ee_pose:
+        features[OBS_EE_POSE] = {"dtype": "float32", "shape": (8,), "names": None}
+    ds = LeRobotDataset.create("local/foreign", fps=10, features=features, root=root, use_videos=False)
+    rng = np.random.default_rng(0)
+    for length, close_at in ((12, 4), (9, 6)):
+        for t in range(length):
+            action = rng.normal(size=action_dim).astype(np.float32)
+            action[gripper_index] = float(t >= close_at)
+            frame = {
+                "observation.image": rng.integers(0, 256, (8, 8, 3), dtype=np.uint8),
+                OBS_STATE: rng.normal(size=state_dim).astype(np.float32),
+                ACTION: action,
+                "task": "t",
+            }
+            if ee_pose:
+                frame[OBS_EE_POSE] = rng.normal(size=8).astype(np.float32)
+            ds.add_frame(frame)
+        ds.save_episode()
+    ds.finalize()
+    return LeRobotDataset("local/foreign", root=root)
+
+
+def _flag_values(stdout: str) -> dict[str, str]:
+    line = next(line for line in stdout.splitlines() if line.startswith("Train on it with:"))
+    return dict(flag[2:].split("=", 1) for flag in line.split() if flag.startswith("--") and "=" in flag)
+
+
+LAYOUTS = {
+    # name: (dataset kwargs, extra CLI args, annotation keys expected)
+    "no_ee_pose": ({"ee_pose": False}, [], {REFERENCE_STATE, STEPS_SINCE_TOGGLE}),
+    "gripper_named": (
+        {"gripper_index": 2, "action_names": ["x", "y", "gripper", "z", "a", "b", "c", "d"]},
+        [],
+        {REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE},
+    ),
+    "gripper_flag": ({"gripper_index": 0}, ["--gripper-index", "0"], None),
+    "state_is_ee_pose": (
+        {"state_dim": 4, "ee_pose": False, "gripper_index": 3},
+        ["--ee-pose-key", OBS_STATE, "--gripper-index", "3"],
+        {REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE},
+    ),
+    "state_4d": ({"state_dim": 4, "ee_pose": False, "gripper_index": 3}, ["--gripper-index", "3"], None),
+}
+
+
+@pytest.mark.parametrize("layout", sorted(LAYOUTS))
+def test_annotate_other_layouts_with_only_root(layout, tmp_path, capsys):
+    """`lerobot-ghcbc-annotate --root R` (the command the training error suggests) works, and the
+    lerobot-train flags it prints give a config whose features check out on the written dataset."""
+    kwargs, extra, expected = LAYOUTS[layout]
+    source = make_foreign_dataset(tmp_path / "src", **kwargs)
+    assert annotate.main(["--root", str(tmp_path / "src"), *extra]) == 0
+    out = tmp_path / "src_ghcbc"
+    flags = _flag_values(capsys.readouterr().out)
+    assert flags["dataset.root"] == str(out)
+    written = LeRobotDataset(flags["dataset.repo_id"], root=out)
+    new_keys = set(written.meta.features) - set(source.meta.features)
+    if expected is not None:
+        assert new_keys == expected
+    gripper = int(flags.get("policy.gripper_index", 7))
+    columns = written.hf_dataset.with_format("numpy")[:]
+    episode = columns["episode_index"] == 0
+    reference = segment_annotations(columns[ACTION][episode][:, gripper], columns[OBS_STATE][episode], None)
+    np.testing.assert_array_equal(columns[REFERENCE_STATE][episode], reference[REFERENCE_STATE])
+    if REFERENCE_EE_POSE in new_keys and flags.get("policy.ee_pose_key") == OBS_STATE:
+        np.testing.assert_array_equal(columns[REFERENCE_EE_POSE], columns[REFERENCE_STATE])
+
+    features = dataset_to_policy_features(written.meta.features)
+    policy = {
+        k[len("policy.") :]: v for k, v in flags.items() if k.startswith("policy.") and k != "policy.type"
+    }
+    config = GHCBCConfig(
+        vision_backbone="small_cnn",
+        resize_shape=(32, 32),
+        input_features={k: f for k, f in features.items() if f.type is not FeatureType.ACTION},
+        output_features={ACTION: features[ACTION]},
+        **{k: int(v) if k == "gripper_index" else v for k, v in policy.items()},
+    )
+    config.validate_features()
+
+
+def test_missing_ee_pose_key_names_the_flag(tmp_path, capsys):
+    make_foreign_dataset(tmp_path / "src", ee_pose=False)
+    assert annotate.main(["--root", str(tmp_path / "src"), "--ee-pose-key", OBS_EE_POSE]) == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "--ee-pose-key 'observation.ee_pose'" in last and "'none'" in last
+    assert not (tmp_path / "src_ghcbc").exists()

@@ -5,17 +5,119 @@ since then (`lerobot_ghcbc.policy.pose_vectors.segment_annotations`). Our record
 this command computes the same values for any other dataset (e.g. one recorded with
 `lerobot-record` on a real robot) and writes a new dataset with LeRobot's
 `dataset_tools.add_features`, atomically, next to the source. The source is never modified.
+
+Layouts handled (the command prints the `lerobot-train` flags that match what it wrote):
+- no EE pose feature: only the joint reference is written (train with `--policy.pose_input=joint`);
+- the state *is* the EE pose (`--ee-pose-key` equal to `--state-key`): both references are written;
+- any state width and gripper channel (found by its name, else `--gripper-index`).
 """
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_STATE
-from lerobot_ghcbc.datasets.features import GRIPPER_ACTION_INDEX, annotate_episode
-from lerobot_ghcbc.datasets.storage import DatasetExistsError, atomic_output_dir, check_output_root
+from lerobot_ghcbc.constants import (
+    ACTION,
+    OBS_EE_POSE,
+    OBS_STATE,
+    REFERENCE_EE_POSE,
+    REFERENCE_STATE,
+    STEPS_SINCE_TOGGLE,
+)
+from lerobot_ghcbc.datasets.features import annotate_episode
+from lerobot_ghcbc.datasets.storage import (
+    INFO_FILE,
+    atomic_output_dir,
+    check_output_root,
+)
+from lerobot_ghcbc.errors import HelpFormatter, UsageError, fail
+from lerobot_ghcbc.segments import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, toggle_steps
+from lerobot_ghcbc.world import GRIPPER_INDEX
+
+PROG = "lerobot-ghcbc-annotate"
+AUTO = "auto"
+NONE = "none"
+OUTPUT_SUFFIX = "_ghcbc"  # default --output-root: <root>_ghcbc beside the source
+ANNOTATION_KEYS = (REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE)
+
+
+@dataclass
+class AnnotationKeys:
+    """Resolved feature keys and gripper channel of one dataset (what `auto` turned into)."""
+
+    action_key: str = ACTION
+    state_key: str = OBS_STATE
+    ee_pose_key: str | None = OBS_EE_POSE
+    gripper_index: int = GRIPPER_INDEX
+
+
+def vector_features(features: dict) -> list[str]:
+    """The 1-D float features of a dataset, LeRobot's bookkeeping columns (timestamp, ...) left out."""
+    from lerobot.utils.constants import DEFAULT_FEATURES
+
+    return sorted(
+        k
+        for k, f in features.items()
+        if k not in DEFAULT_FEATURES and f["dtype"] in ("float32", "float64") and len(f["shape"]) == 1
+    )
+
+
+def gripper_channel(feature: dict) -> int | None:
+    """Index of the single channel whose name contains "gripper", or None."""
+    names = feature.get("names")
+    if isinstance(names, dict):  # {"motors": [...]}: LeRobot's older layout
+        names = next(iter(names.values()), None)
+    if not isinstance(names, list):
+        return None
+    hits = [i for i, name in enumerate(names) if "gripper" in str(name).lower()]
+    return hits[0] if len(hits) == 1 else None
+
+
+def resolve_keys(
+    features: dict,
+    action_key: str = ACTION,
+    state_key: str = OBS_STATE,
+    ee_pose_key: str | None = AUTO,
+    gripper_index: int | str = AUTO,
+) -> AnnotationKeys:
+    """Check the keys against `features` (a dataset's `meta.features`); resolve the `auto` values.
+
+    `ee_pose_key="auto"` takes `observation.ee_pose` when present, else none; `gripper_index="auto"`
+    takes the action channel named "gripper", else channel 7.
+    """
+    vectors = vector_features(features)
+    for flag, key in (("--action-key", action_key), ("--state-key", state_key)):
+        if key not in vectors:
+            raise UsageError(
+                f"{flag} {key!r} is not a vector feature of the dataset; expected one of {vectors}"
+            )
+    if ee_pose_key == AUTO:
+        ee_pose_key = OBS_EE_POSE if OBS_EE_POSE in vectors else None
+    elif ee_pose_key is not None and ee_pose_key not in vectors:
+        raise UsageError(
+            f"--ee-pose-key {ee_pose_key!r} is not a vector feature of the dataset; expected one of {vectors}, "
+            f"or '{NONE}' when the dataset has no EE pose (then train with --policy.pose_input=joint)"
+        )
+    action_dim = features[action_key]["shape"][0]
+    if gripper_index == AUTO:
+        found = gripper_channel(features[action_key])
+        gripper_index = found if found is not None else GRIPPER_INDEX
+        if not 0 <= gripper_index < action_dim:
+            raise UsageError(
+                f"--gripper-index: no channel of {action_key!r} ({action_dim} channels, names "
+                f"{features[action_key].get('names')}) is named 'gripper'; expected --gripper-index N "
+                f"with 0 <= N < {action_dim}, the channel of the gripper command"
+            )
+    gripper_index = int(gripper_index)
+    if not 0 <= gripper_index < action_dim:
+        raise UsageError(
+            f"--gripper-index {gripper_index} is out of range for {action_key!r} of {action_dim} channels; "
+            f"expected 0 <= N < {action_dim}, the channel of the gripper command"
+        )
+    return AnnotationKeys(action_key, state_key, ee_pose_key, gripper_index)
 
 
 def compute_annotations(
@@ -23,35 +125,46 @@ def compute_annotations(
     action_key: str = ACTION,
     state_key: str = OBS_STATE,
     ee_pose_key: str | None = OBS_EE_POSE,
-    gripper_index: int = GRIPPER_ACTION_INDEX,
+    gripper_index: int | str = GRIPPER_INDEX,
 ) -> dict[str, np.ndarray]:
     """(N, D) float32 annotations for every frame of `dataset` (a `LeRobotDataset`), in frame order."""
-    for key in (action_key, state_key, ee_pose_key):
-        if key is not None and key not in dataset.meta.features:
-            raise ValueError(f"Feature {key!r} not in the dataset; it has {sorted(dataset.meta.features)}")
-    action_dim = dataset.meta.features[action_key]["shape"][0]
-    if not -action_dim <= gripper_index < action_dim:
-        raise ValueError(
-            f"--gripper-index {gripper_index} is out of range for {action_key!r} of {action_dim} channels"
-        )
-    keys = ["index", "episode_index", action_key, state_key] + ([ee_pose_key] if ee_pose_key else [])
-    # Only the low-dimensional columns: no image is decoded.
-    columns = dataset.hf_dataset.select_columns(keys).with_format("numpy")[:]
-    if not np.array_equal(columns["index"], np.arange(len(columns["index"]))):
-        raise ValueError("Dataset frames are not stored in index order; cannot align annotations")
+    keys = resolve_keys(dataset.meta.features, action_key, state_key, ee_pose_key, gripper_index)
+    columns = _low_dim_columns(dataset, keys)
     episodes = columns["episode_index"]
     parts: list[dict[str, np.ndarray]] = []
     for ep in np.unique(episodes):  # episodes are contiguous runs of frames
         rows = episodes == ep
         parts.append(
             annotate_episode(
-                np.asarray(columns[action_key][rows], dtype=np.float32),
-                np.asarray(columns[state_key][rows], dtype=np.float32),
-                np.asarray(columns[ee_pose_key][rows], dtype=np.float32) if ee_pose_key else None,
-                gripper_index=gripper_index,
+                np.asarray(columns[keys.action_key][rows], dtype=np.float32),
+                np.asarray(columns[keys.state_key][rows], dtype=np.float32),
+                np.asarray(columns[keys.ee_pose_key][rows], dtype=np.float32) if keys.ee_pose_key else None,
+                gripper_index=keys.gripper_index,
             )
         )
     return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
+def _low_dim_columns(dataset, keys: AnnotationKeys) -> dict[str, np.ndarray]:
+    # Only the low-dimensional columns, each once (state and EE pose may be the same feature): no
+    # image is decoded, and pyarrow refuses a column selected twice.
+    wanted = ["index", "episode_index", keys.action_key, keys.state_key, keys.ee_pose_key]
+    columns = dataset.hf_dataset.select_columns(list(dict.fromkeys(k for k in wanted if k))).with_format(
+        "numpy"
+    )
+    columns = columns[:]
+    if not np.array_equal(columns["index"], np.arange(len(columns["index"]))):
+        raise ValueError("Dataset frames are not stored in index order; cannot align annotations")
+    return columns
+
+
+def count_toggles(dataset, keys: AnnotationKeys) -> tuple[int, float, float]:
+    """Gripper toggles over all episodes, and the command's min and max (to explain zero toggles)."""
+    columns = _low_dim_columns(dataset, keys)
+    command = np.asarray(columns[keys.action_key], dtype=np.float32)[:, keys.gripper_index]
+    episodes = columns["episode_index"]
+    toggles = sum(len(toggle_steps(command[episodes == ep])) for ep in np.unique(episodes))
+    return toggles, float(command.min()), float(command.max())
 
 
 def annotate_dataset(
@@ -63,22 +176,43 @@ def annotate_dataset(
     **keys,
 ) -> Path:
     """Write `root` plus the GHCBC annotation features to `output_root`; returns `output_root`."""
+    output_root = check_output_root(output_root, overwrite, "--output-root")
+    check_separate(Path(root), output_root)
+    return write_annotated(
+        load_dataset(repo_id, root), output_root, output_repo_id or repo_id, overwrite, **keys
+    )
+
+
+def check_separate(root: Path, output_root: Path) -> None:
+    source, output_root = root.expanduser().absolute(), output_root.expanduser().absolute()
+    if output_root.is_relative_to(source) or source.is_relative_to(output_root):
+        raise UsageError(
+            f"--output-root {output_root} overlaps --root {source}; expected a separate directory "
+            "(the source is never modified)"
+        )
+
+
+def write_annotated(dataset, output_root: Path, output_repo_id: str, overwrite: bool, **keys) -> Path:
+    """`dataset` plus its GHCBC annotations, written atomically to `output_root`."""
     from lerobot.datasets.compute_stats import get_feature_stats
     from lerobot.datasets.dataset_tools import add_features
     from lerobot.datasets.io_utils import load_stats, write_stats
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    output_root = check_output_root(output_root, overwrite)
-    if output_root == Path(root).expanduser().absolute():
-        raise ValueError("--output-root must differ from --root (the source is never modified)")
-    dataset = LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    from lerobot_ghcbc.datasets.storage import no_per_episode_bars
+
+    present = sorted(set(ANNOTATION_KEYS) & set(dataset.meta.features))
+    if present:
+        raise UsageError(
+            f"--root {dataset.root} already holds the GHCBC annotations {present}; expected a dataset "
+            "without them (train on this one directly)"
+        )
     annotations = compute_annotations(dataset, **keys)
     new_features = {
         key: (values, {"dtype": "float32", "shape": (values.shape[1],), "names": None})
         for key, values in annotations.items()
     }
-    with atomic_output_dir(output_root, overwrite) as staging:
-        add_features(dataset, new_features, output_dir=staging, repo_id=output_repo_id or repo_id)
+    with atomic_output_dir(output_root, overwrite, "--output-root") as staging, no_per_episode_bars():
+        add_features(dataset, new_features, output_dir=staging, repo_id=output_repo_id)
         # add_features copies the source's stats only; normalisation needs the new keys' too.
         stats = load_stats(staging) or {}
         for key, values in annotations.items():
@@ -87,42 +221,109 @@ def annotate_dataset(
     return output_root
 
 
-def main(argv: list[str] | None = None) -> int:
+def load_dataset(repo_id: str, root: Path):
+    """The LeRobotDataset at `root`, refused with the flag named if `root` is not one."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    if not (Path(root) / INFO_FILE).is_file():
+        raise UsageError(
+            f"--root {root} is not a LeRobotDataset (no {INFO_FILE}); expected a dataset directory"
+        )
+    return LeRobotDataset(repo_id, root=root, video_backend="pyav")
+
+
+def train_flags(keys: AnnotationKeys, output_root: Path, repo_id: str) -> list[str]:
+    """The `lerobot-train` flags that make GHCBC read what was written (defaults left out)."""
+    flags = [f"--dataset.repo_id={repo_id}", f"--dataset.root={output_root}"]
+    if keys.state_key != OBS_STATE:
+        flags.append(f"--policy.state_key={keys.state_key}")
+    if keys.ee_pose_key is None:
+        flags.append("--policy.pose_input=joint")  # no p_t: GHCBC's EE-pose inputs are unavailable
+    elif keys.ee_pose_key != OBS_EE_POSE:
+        flags.append(f"--policy.ee_pose_key={keys.ee_pose_key}")
+    if keys.gripper_index != GRIPPER_INDEX:
+        flags.append(f"--policy.gripper_index={keys.gripper_index}")
+    return flags
+
+
+def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="lerobot-ghcbc-annotate",
+        prog=PROG,
         description="Add GHCBC's reference-pose annotations to a LeRobotDataset, writing a new dataset.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
-    p.add_argument("--repo-id", required=True, help="source dataset repo id")
-    p.add_argument("--root", type=Path, required=True, help="source dataset directory")
-    p.add_argument("--output-root", type=Path, required=True, help="new dataset directory (must not exist)")
+    p.add_argument("--root", type=Path, required=True, help="source dataset directory (never modified)")
+    p.add_argument("--repo-id", default=None, help="source dataset repo id; default: local/<root name>")
+    p.add_argument(
+        "--output-root",
+        type=Path,
+        default=None,
+        help=f"new dataset directory; default: <root>{OUTPUT_SUFFIX} beside the source",
+    )
     p.add_argument("--output-repo-id", default=None, help="default: the source repo id")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing --output-root")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace an existing --output-root dataset (nothing else)"
+    )
     p.add_argument("--action-key", default=ACTION, help="feature holding the gripper command")
     p.add_argument(
-        "--gripper-index", type=int, default=GRIPPER_ACTION_INDEX, help="gripper channel of the action"
+        "--gripper-index",
+        default=AUTO,
+        help=f"gripper channel of the action; '{AUTO}': the channel named 'gripper', else {GRIPPER_INDEX}",
     )
     p.add_argument("--state-key", default=OBS_STATE, help="joint pose feature (reference_state)")
     p.add_argument(
-        "--ee-pose-key", default=OBS_EE_POSE, help="EE pose feature; 'none' to skip reference_ee_pose"
+        "--ee-pose-key",
+        default=AUTO,
+        help=f"EE pose feature (may equal --state-key); '{AUTO}': {OBS_EE_POSE} if present; '{NONE}': skip",
     )
-    args = p.parse_args(argv)
+    return p
+
+
+def _parse_gripper_index(value: str) -> int | str:
+    if value == AUTO:
+        return AUTO
     try:
-        out = annotate_dataset(
-            args.repo_id,
-            args.root,
-            args.output_root,
-            args.output_repo_id,
-            args.overwrite,
-            action_key=args.action_key,
-            state_key=args.state_key,
-            ee_pose_key=None if args.ee_pose_key.lower() == "none" else args.ee_pose_key,
-            gripper_index=args.gripper_index,
+        return int(value)
+    except ValueError:
+        raise UsageError(
+            f"--gripper-index {value!r} is not an integer; expected N >= 0 or '{AUTO}'"
+        ) from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    root = args.root.expanduser().absolute()
+    repo_id = args.repo_id or f"local/{root.name}"
+    output_root = args.output_root or root.with_name(root.name + OUTPUT_SUFFIX)
+    ee_pose_key = None if args.ee_pose_key.lower() == NONE else args.ee_pose_key
+    try:
+        gripper_index = _parse_gripper_index(args.gripper_index)
+        # Checked before reading the source, so a refused output costs nothing.
+        output_root = check_output_root(output_root, args.overwrite, "--output-root")
+        check_separate(root, output_root)
+        dataset = load_dataset(repo_id, root)
+        keys = resolve_keys(
+            dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
         )
-    except (ValueError, DatasetExistsError) as e:
-        print(f"lerobot-ghcbc-annotate: error: {e}", file=sys.stderr)
-        return 2
-    print(f"Wrote the annotated dataset to {out}")
+        out = write_annotated(
+            dataset, output_root, args.output_repo_id or repo_id, args.overwrite, **vars(keys)
+        )
+    except (ValueError, OSError) as e:  # OSError: e.g. a read-only or full --output-root disk
+        return fail(PROG, e)
+    toggles, low, high = count_toggles(dataset, keys)
+    print(
+        f"Wrote the annotated dataset to {out} ({toggles} gripper toggles on {keys.action_key}[{keys.gripper_index}])"
+    )
+    if toggles == 0:
+        print(
+            f"note: no gripper toggle found: {keys.action_key}[{keys.gripper_index}] spans [{low:.3g}, {high:.3g}], "
+            f"the toggles need a command above {DEFAULT_CLOSE_THRESHOLD} / below {DEFAULT_OPEN_THRESHOLD}; "
+            "check --gripper-index"
+        )
+    print(
+        "Train on it with: lerobot-train --policy.type=ghcbc "
+        + " ".join(train_flags(keys, out, args.output_repo_id or repo_id))
+    )
     return 0
 
 

@@ -12,16 +12,43 @@ from pathlib import Path
 import numpy as np
 
 from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_WRIST_IMAGE
-from lerobot_ghcbc.datasets.features import GRIPPER_ACTION_INDEX
+from lerobot_ghcbc.datasets.annotate import AUTO, gripper_channel, load_dataset, vector_features
+from lerobot_ghcbc.errors import HelpFormatter, UsageError, fail
+from lerobot_ghcbc.world import GRIPPER_INDEX
+
+PROG = "lerobot-ghcbc-view"
+
+
+def resolve_view_keys(features: dict, image_key: str, ee_pose_key: str) -> tuple[str, str, int]:
+    """The image key (`auto`: the wrist camera, else the only camera), the EE pose key and the
+    gripper channel of the action (-1: none), checked against a dataset's `meta.features`."""
+    images = sorted(k for k, f in features.items() if f["dtype"] in ("image", "video"))
+    if image_key == AUTO:
+        image_key = images[0] if len(images) == 1 else OBS_WRIST_IMAGE
+    if image_key not in images:
+        raise UsageError(
+            f"--image-key {image_key!r} is not a camera of the dataset; expected one of {images}"
+        )
+    vectors = vector_features(features)
+    if ee_pose_key not in vectors or features[ee_pose_key]["shape"][0] < 3:
+        raise UsageError(
+            f"--ee-pose-key {ee_pose_key!r} is not a vector feature of >= 3 channels (x y z first); "
+            f"expected one of {vectors}"
+        )
+    if ACTION not in vectors:
+        raise UsageError(f"the dataset has no {ACTION!r} feature; its features are {sorted(features)}")
+    found = gripper_channel(features[ACTION])
+    gripper = found if found is not None else GRIPPER_INDEX
+    return image_key, ee_pose_key, gripper if gripper < features[ACTION]["shape"][0] else -1
 
 
 def load_episode(dataset, episode: int, image_key: str, ee_pose_key: str) -> dict[str, np.ndarray]:
     """(T, H, W, 3) uint8 frames, (T, 3) EE positions, (T,) gripper commands of one episode."""
     if not 0 <= episode < dataset.num_episodes:
-        raise ValueError(f"--episode {episode} out of range: the dataset has {dataset.num_episodes} episodes")
-    for key in (image_key, ee_pose_key, ACTION):
-        if key not in dataset.meta.features:
-            raise ValueError(f"Feature {key!r} not in the dataset; it has {sorted(dataset.meta.features)}")
+        raise UsageError(
+            f"--episode {episode} is out of range: expected 0 <= N < {dataset.num_episodes} (the dataset's episodes)"
+        )
+    image_key, ee_pose_key, gripper = resolve_view_keys(dataset.meta.features, image_key, ee_pose_key)
     start = dataset.meta.episodes["dataset_from_index"][episode]
     end = dataset.meta.episodes["dataset_to_index"][episode]
     items = [dataset[i] for i in range(start, end)]
@@ -31,7 +58,8 @@ def load_episode(dataset, episode: int, image_key: str, ee_pose_key: str) -> dic
     return {
         "frames": frames,
         "position": np.stack([it[ee_pose_key][:3].numpy() for it in items]),
-        "gripper": np.array([float(it[ACTION][GRIPPER_ACTION_INDEX]) for it in items]),
+        # No gripper channel (gripper < 0): nothing shaded.
+        "gripper": np.array([float(it[ACTION][gripper]) if gripper >= 0 else 0.0 for it in items]),
         "task": items[0]["task"],
     }
 
@@ -75,30 +103,34 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="lerobot-ghcbc-view",
         description="Write an episode as a GIF/MP4 of the wrist frames and a PNG strip with the EE trajectory.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
     )
-    p.add_argument("--repo-id", required=True)
     p.add_argument("--root", type=Path, required=True, help="dataset directory")
+    p.add_argument("--repo-id", default=None, help="default: local/<root name>")
     p.add_argument("--episode", type=int, default=0)
     p.add_argument("--output-dir", type=Path, default=Path("."))
     p.add_argument("--format", choices=("gif", "mp4"), default="gif", help="animation format")
     p.add_argument("--num-frames", type=int, default=6, help="wrist frames in the PNG strip (>= 3)")
-    p.add_argument("--image-key", default=OBS_WRIST_IMAGE)
-    p.add_argument("--ee-pose-key", default=OBS_EE_POSE)
+    p.add_argument(
+        "--image-key", default=AUTO, help=f"camera feature; '{AUTO}': the only one, else {OBS_WRIST_IMAGE}"
+    )
+    p.add_argument("--ee-pose-key", default=OBS_EE_POSE, help="feature whose first 3 channels are the EE xyz")
     args = p.parse_args(argv)
     if args.num_frames < 3:
-        p.error("--num-frames must be >= 3")
+        p.error(f"argument --num-frames: expected >= 3, got {args.num_frames}")
 
     import imageio.v3 as iio
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     try:
-        dataset = LeRobotDataset(args.repo_id, root=args.root, video_backend="pyav")
+        if args.output_dir.exists() and not args.output_dir.is_dir():
+            raise UsageError(
+                f"--output-dir {args.output_dir} is a file; expected a directory (or a new path)"
+            )
+        dataset = load_dataset(args.repo_id or f"local/{args.root.name}", args.root)
         episode = load_episode(dataset, args.episode, args.image_key, args.ee_pose_key)
-    except ValueError as e:
-        print(f"lerobot-ghcbc-view: error: {e}", file=sys.stderr)
-        return 2
-    args.output_dir.mkdir(parents=True, exist_ok=True)
+        args.output_dir.mkdir(parents=True, exist_ok=True)
+    except (ValueError, OSError) as e:
+        return fail(PROG, e)
     anim = args.output_dir / f"episode_{args.episode}.{args.format}"
     if args.format == "gif":
         iio.imwrite(anim, episode["frames"], duration=1000 / dataset.fps, loop=0)
