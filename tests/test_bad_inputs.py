@@ -1,0 +1,298 @@
+"""What a bad input gets, table-driven: every CLI of the project (record, annotate, view, presets)
+and LeRobot's own `lerobot-train` / `lerobot-eval` with our policy and env configs.
+
+Each case must exit non-zero, print a last line that names the argument and the expected value
+(no traceback), and change no file of the workspace it runs in, except under `out/` (the run's own
+output). The workspace is the working directory and holds every input the cases name: two tiny
+datasets, a checkpoint config, a directory of unrelated files, a plain file. Most cases call the
+entry points in-process (parsing fails before any work); a few run the installed console scripts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ["HF_HUB_OFFLINE"] = "1"
+
+from lerobot.configs.types import FeatureType, PolicyFeature
+from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+from lerobot_ghcbc import presets
+from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE
+from lerobot_ghcbc.datasets import annotate, record, view
+from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+from lerobot_ghcbc.segments import segment_annotations
+
+BIN = Path(sys.executable).parent
+PLAIN = "data/plain"  # GHCBC-ready: wrist camera, state, EE pose, action, annotations
+BARE = "data/bare"  # another robot's layout: `observation.image`, 4-D state, no EE pose, no annotations
+CKPT = "ckpt"  # a GHCBC config.json, as in a checkpoint's pretrained_model/
+NOTES = "notes"  # unrelated files that no --overwrite may delete
+FILE = "file.txt"
+TINY = ["--policy.vision_backbone=small_cnn", "--policy.dim_model=32", "--policy.n_heads=2"]
+TRAIN = ["--policy.type=ghcbc", "--dataset.repo_id=local/plain", f"--dataset.root={PLAIN}",
+         "--policy.device=cpu", "--policy.push_to_hub=false", "--wandb.enable=false", "--steps=1",
+         "--num_workers=0", "--batch_size=2", "--output_dir=out/train"]  # fmt: skip
+EVAL = [f"--policy.path={CKPT}", "--policy.device=cpu", "--env.type=ghcbc_sawyer", "--output_dir=out/eval"]
+
+
+@dataclass(frozen=True)
+class Bad:
+    cli: str  # "record" | "annotate" | "view" | "presets" | "lerobot-train" | "lerobot-eval"
+    argv: tuple[str, ...]
+    expect: tuple[str, ...]  # substrings of the last line: the argument, the value expected
+    installed: bool = False  # run the installed console script in a subprocess
+
+
+def bad(cli: str, argv: list[str], *expect: str, installed: bool = False) -> Bad:
+    return Bad(cli, tuple(argv), expect, installed)
+
+
+CASES = {
+    # -- recorder ------------------------------------------------------------------------------
+    "record-task": bad("record", ["--task", "juggle", "--root", "out/r"], "--task 'juggle'", "sort, push_button"),
+    "record-episodes": bad(
+        "record", ["--task", "sort", "--num-episodes", "0", "--root", "out/r"], "--num-episodes", ">= 1"
+    ),
+    "record-space": bad(
+        "record", ["--task", "sort", "--action-space", "xyz", "--root", "out/r"], "--action-space", "ee_pose, joint"
+    ),
+    "record-images": bad("record", ["--task", "sort", "--images", "jpeg", "--root", "out/r"], "--images", "video, png"),
+    "record-seed": bad("record", ["--task", "sort", "--seed", "-1", "--root", "out/r"], "--seed", ">= 0"),
+    "record-vcodec": bad("record", ["--task", "sort", "--vcodec", "nope", "--root", "out/r"], "--vcodec", "libsvtav1"),
+    "record-int": bad("record", ["--task", "sort", "--num-episodes", "x", "--root", "out/r"], "--num-episodes", "int"),
+    "record-required": bad("record", ["--root", "out/r"], "required", "--task"),
+    "record-exists": bad("record", ["--task", "sort", "--root", NOTES], "--root", "already exists", "--overwrite"),
+    "record-overwrite-notes": bad(
+        "record", ["--task", "sort", "--root", NOTES, "--overwrite"], "--overwrite refused", "--root", "expected a"
+    ),
+    "record-overwrite-parent": bad(
+        "record", ["--task", "sort", "--root", "data", "--overwrite"], "not a LeRobotDataset", "expected a dataset"
+    ),
+    "record-overwrite-extra": bad(
+        "record", ["--task", "sort", "--root", BARE, "--overwrite"], "also holds", "notes.txt", "expected only"
+    ),
+    "record-overwrite-file": bad(
+        "record", ["--task", "sort", "--root", FILE, "--overwrite"], "--root", "expected a LeRobotDataset directory"
+    ),
+    # -- annotate ------------------------------------------------------------------------------
+    "annotate-not-dataset": bad("annotate", ["--root", NOTES], "--root", "not a LeRobotDataset", "expected a dataset"),
+    "annotate-state-key": bad("annotate", ["--root", BARE, "--state-key", "nope"], "--state-key 'nope'", "expected one of"),
+    "annotate-action-key": bad("annotate", ["--root", BARE, "--action-key", "nope"], "--action-key 'nope'", "expected one"),
+    "annotate-ee-pose-key": bad(
+        "annotate", ["--root", BARE, "--ee-pose-key", OBS_EE_POSE], "--ee-pose-key", "'none'", "--policy.pose_input=joint"
+    ),
+    "annotate-gripper-range": bad("annotate", ["--root", BARE, "--gripper-index", "9"], "--gripper-index 9", "0 <= N < 4"),
+    "annotate-gripper-int": bad("annotate", ["--root", BARE, "--gripper-index", "x"], "--gripper-index 'x'", "integer"),
+    "annotate-gripper-auto": bad("annotate", ["--root", BARE], "--gripper-index", "0 <= N < 4"),
+    "annotate-nested": bad(
+        "annotate", ["--root", PLAIN, "--output-root", f"{PLAIN}/sub"], "--output-root", "overlaps", "separate"
+    ),
+    "annotate-overwrite-notes": bad(
+        "annotate", ["--root", BARE, "--output-root", NOTES, "--overwrite"], "--output-root", "--overwrite refused"
+    ),
+    "annotate-done": bad("annotate", ["--root", PLAIN, "--output-root", "out/a"], "already holds", "expected a dataset"),
+    # -- view ----------------------------------------------------------------------------------
+    "view-episode": bad("view", ["--root", PLAIN, "--episode", "5", "--output-dir", "out/v"], "--episode 5", "0 <= N < 2"),
+    "view-not-dataset": bad("view", ["--root", NOTES, "--output-dir", "out/v"], "--root", "expected a dataset"),
+    "view-image-key": bad(
+        "view", ["--root", PLAIN, "--image-key", "top", "--output-dir", "out/v"], "--image-key 'top'", "expected one of"
+    ),
+    "view-ee-pose-key": bad("view", ["--root", BARE, "--output-dir", "out/v"], "--ee-pose-key", "expected one of"),
+    "view-num-frames": bad("view", ["--root", PLAIN, "--num-frames", "2", "--output-dir", "out/v"], "--num-frames", ">= 3"),
+    "view-output-file": bad("view", ["--root", PLAIN, "--output-dir", FILE], "--output-dir", "expected a directory"),
+    # -- presets -------------------------------------------------------------------------------
+    "presets-unknown": bad("presets", ["gpu"], "argument preset", "'gpu'", "cpu"),
+    "presets-missing": bad("presets", [], "required", "preset"),
+    "presets-extra": bad("presets", ["cpu", "tiny"], "unrecognized arguments", "tiny"),
+    # -- lerobot-train: GHCBCConfig.__post_init__ through draccus ------------------------------
+    "train-chunk": bad("lerobot-train", [*TRAIN, "--policy.chunk_size=0"], "--policy.chunk_size=0", ">= 1"),
+    "train-pose-input": bad(
+        "lerobot-train", [*TRAIN, "--policy.pose_input=gcbc+ee"], "--policy.pose_input='gcbc+ee'", "'gcbc'"
+    ),
+    "train-latent": bad("lerobot-train", [*TRAIN, "--policy.latent=vae"], "--policy.latent='vae'", "'cvae'"),
+    "train-history": bad("lerobot-train", [*TRAIN, "--policy.history_length=0"], "--policy.history_length=0", ">= 1"),
+    "train-ensemble": bad(
+        "lerobot-train", [*TRAIN, "--policy.n_action_steps=5"], "--policy.n_action_steps=5", "--policy.n_action_steps=1"
+    ),
+    "train-heads": bad(
+        "lerobot-train", [*TRAIN, "--policy.dim_model=30", "--policy.n_heads=4"], "--policy.dim_model=30", "divisible"
+    ),
+    "train-backbone": bad(
+        "lerobot-train", [*TRAIN, "--policy.vision_backbone=vgg16"], "--policy.vision_backbone='vgg16'", "resnet18"
+    ),
+    "train-thresholds": bad(
+        "lerobot-train", [*TRAIN, "--policy.gripper_open_threshold=0.7"], "--policy.gripper_open_threshold=0.7", "0.4"
+    ),
+    "train-env-task": bad(
+        "lerobot-train", [*TRAIN, "--env.type=ghcbc_sawyer", "--env.task=bogus"], "--env.task 'bogus'", "sort"
+    ),
+    # -- lerobot-eval: SawyerEnvConfig and the checkpoint's GHCBCConfig through draccus --------
+    "eval-task": bad("lerobot-eval", [*EVAL, "--env.task=bogus"], "--env.task 'bogus'", "push_button"),
+    "eval-space": bad("lerobot-eval", [*EVAL, "--env.action_space=xyz"], "--env.action_space 'xyz'", "ee_pose"),
+    "eval-lighting": bad("lerobot-eval", [*EVAL, "--env.lighting=disco"], "--env.lighting 'disco'", "shadows"),
+    "eval-fps": bad("lerobot-eval", [*EVAL, "--env.fps=30"], "--env.fps", "20"),
+    "eval-length": bad("lerobot-eval", [*EVAL, "--env.episode_length=0"], "--env.episode_length=0", ">= 1"),
+    "eval-chunk": bad("lerobot-eval", [*EVAL, "--policy.chunk_size=0"], "--policy.chunk_size=0", ">= 1"),
+    # -- the installed console scripts, end to end ---------------------------------------------
+    "installed-train-parse": bad(
+        "lerobot-train", [*TRAIN, "--policy.pose_input=gcbc+ee"], "--policy.pose_input", "'joint'", installed=True
+    ),
+    "installed-train-image-key": bad(
+        "lerobot-train", [*TRAIN, *TINY, "--policy.image_key=top"], "--policy.image_key='top'", "set --policy.image_key",
+        installed=True,
+    ),
+    "installed-train-gripper": bad(
+        "lerobot-train", [*TRAIN, *TINY, "--policy.gripper_index=12"], "--policy.gripper_index=12", "gripper channel",
+        installed=True,
+    ),
+    "installed-eval-env": bad("lerobot-eval", [*EVAL, "--env.task=bogus"], "--env.task 'bogus'", "sort", installed=True),
+    "installed-record": bad("record", ["--task", "juggle", "--root", "out/r"], "--task", "basketball", installed=True),
+    "installed-presets": bad("presets", ["gpu"], "argument preset", "choose from", installed=True),
+}  # fmt: skip
+
+SCRIPTS = {
+    "record": "lerobot-ghcbc-record",
+    "annotate": "lerobot-ghcbc-annotate",
+    "view": "lerobot-ghcbc-view",
+}
+
+
+def _tiny_dataset(root: Path, annotated: bool) -> None:
+    """Two short episodes; `annotated`: our layout with annotations, else another robot's (4-D state)."""
+    state_dim = 8 if annotated else 4
+    camera = OBS_WRIST_IMAGE if annotated else "observation.image"
+    features = {
+        camera: {"dtype": "image", "shape": (32, 32, 3), "names": ["height", "width", "channels"]},
+        OBS_STATE: {"dtype": "float32", "shape": (state_dim,), "names": None},
+        ACTION: {"dtype": "float32", "shape": (state_dim,), "names": None},
+    }
+    if annotated:
+        features[OBS_EE_POSE] = {"dtype": "float32", "shape": (8,), "names": None}
+    rng = np.random.default_rng(0)
+    episodes = []
+    for length in (8, 6):
+        ep = {k: rng.normal(size=(length, 8 if k == OBS_EE_POSE else state_dim)).astype(np.float32)
+              for k in (OBS_STATE, ACTION, OBS_EE_POSE)}  # fmt: skip
+        ep[ACTION][:, -1] = np.arange(length) >= 3  # the gripper closes at step 3
+        if annotated:
+            ep.update(segment_annotations(ep[ACTION][:, -1], ep[OBS_STATE], ep[OBS_EE_POSE]))
+        episodes.append(ep)
+    if annotated:
+        features.update({k: {"dtype": "float32", "shape": (v.shape[1],), "names": None}
+                         for k, v in episodes[0].items() if k.startswith("ghcbc.")})  # fmt: skip
+    ds = LeRobotDataset.create("local/tiny", fps=10, features=features, root=root, use_videos=False)
+    for ep in episodes:
+        for t in range(len(ep[ACTION])):
+            frame = {k: v[t] for k, v in ep.items() if k in features}
+            ds.add_frame({**frame, camera: rng.integers(0, 256, (32, 32, 3), dtype=np.uint8), "task": "t"})
+        ds.save_episode()
+    ds.finalize()
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    ws = tmp_path_factory.mktemp("bad_inputs")
+    _tiny_dataset(ws / PLAIN, annotated=True)
+    _tiny_dataset(ws / BARE, annotated=False)
+    (ws / BARE / "notes.txt").write_text("not written by LeRobot")  # so --overwrite must refuse it
+    (ws / NOTES).mkdir()
+    (ws / NOTES / "thesis.tex").write_text("irreplaceable")
+    (ws / FILE).write_text("a plain file")
+    # A checkpoint config that fits the Sawyer env, so the eval cases fail only for their bad flag.
+    GHCBCConfig(
+        vision_backbone="small_cnn",
+        input_features={
+            OBS_WRIST_IMAGE: PolicyFeature(type=FeatureType.VISUAL, shape=(3, 120, 160)),
+            OBS_STATE: PolicyFeature(type=FeatureType.STATE, shape=(8,)),
+            OBS_EE_POSE: PolicyFeature(type=FeatureType.STATE, shape=(8,)),
+        },
+        output_features={ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(8,))},
+    ).save_pretrained(ws / CKPT)
+    return ws
+
+
+def tree_hashes(root: Path) -> dict[str, str]:
+    """sha256 of every file and a marker for every directory under `root`, except `out/`."""
+    hashes = {}
+    for path in sorted(root.rglob("*")):
+        rel = path.relative_to(root).as_posix()
+        if rel == "out" or rel.startswith("out/"):
+            continue
+        hashes[rel] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else "dir"
+    return hashes
+
+
+def _in_process(case: Bad, monkeypatch: pytest.MonkeyPatch) -> int:
+    if case.cli in ("lerobot-train", "lerobot-eval"):
+        # The parse-time cases fail inside the CLI's `lerobot.configs.parser.wrap`, before any work.
+        if case.cli == "lerobot-train":
+            from lerobot.scripts.lerobot_train import train as entry
+        else:
+            from lerobot.scripts.lerobot_eval import eval_main as entry
+        monkeypatch.setattr(sys, "argv", [case.cli, *case.argv])
+        main = entry
+    else:
+        module = {"record": record, "annotate": annotate, "view": view, "presets": presets}[case.cli]
+
+        def main() -> int:
+            return module.main(list(case.argv))
+
+    try:
+        return main()
+    except SystemExit as e:  # as the interpreter ends a process: a str code is printed, exit status 1
+        if isinstance(e.code, str):
+            print(e.code, file=sys.stderr)
+            return 1
+        return e.code or 0
+
+
+def _installed(case: Bad, cwd: Path) -> tuple[int, str]:
+    if case.cli == "presets":
+        cmd = [sys.executable, "-m", "lerobot_ghcbc.presets", *case.argv]
+    else:
+        cmd = [str(BIN / SCRIPTS.get(case.cli, case.cli)), *case.argv]
+    env = {
+        **os.environ,
+        "HF_HUB_OFFLINE": "1",
+        "WANDB_MODE": "disabled",
+        "HF_LEROBOT_HOME": str(cwd / "out/hf"),
+    }
+    proc = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bad_input(name: str, workspace: Path, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+    case = CASES[name]
+    monkeypatch.chdir(workspace)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(workspace / "out/hf"))  # keep LeRobot's defaults inside too
+    before = tree_hashes(workspace)
+    if case.installed:
+        rc, output = _installed(case, workspace)
+    else:
+        rc = _in_process(case, monkeypatch)
+        output = capsys.readouterr().err
+    lines = output.strip().splitlines()
+    assert rc != 0, f"{name} exited 0:\n{output[-3000:]}"
+    assert lines, f"{name} printed nothing"
+    last = lines[-1]
+    assert "Traceback" not in output, f"{name} printed a traceback:\n{output[-3000:]}"
+    for text in case.expect:
+        assert text in last, f"{name}: {text!r} not in the last line {last!r}"
+    assert tree_hashes(workspace) == before, f"{name} changed files outside out/"
+
+
+def test_at_least_thirty_cases_over_every_cli() -> None:
+    assert len(CASES) >= 30
+    assert {case.cli for case in CASES.values()} == {
+        "record", "annotate", "view", "presets", "lerobot-train", "lerobot-eval"
+    }  # fmt: skip
