@@ -29,11 +29,16 @@ def _build(policy_type: str, overrides: dict, root: Path, repo_id: str):
     from lerobot.policies.factory import make_policy, make_pre_post_processors
     from lerobot.utils.import_utils import register_third_party_plugins
 
+    from lerobot_ghcbc.datasets.video import best_video_backend
+
     register_third_party_plugins()
     cfg = PreTrainedConfig.get_choice_class(policy_type)(device="cpu", push_to_hub=False, **overrides)
     meta = LeRobotDatasetMetadata(repo_id, root=root)
     dataset = LeRobotDataset(
-        repo_id, root=root, delta_timestamps=resolve_delta_timestamps(cfg, meta), video_backend="pyav"
+        repo_id,
+        root=root,
+        delta_timestamps=resolve_delta_timestamps(cfg, meta),
+        video_backend=best_video_backend(),
     )
     policy = make_policy(cfg, ds_meta=meta)
     pre, post = make_pre_post_processors(cfg, dataset_stats=meta.stats)
@@ -87,7 +92,9 @@ def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str,
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     cfg, _, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
-    single = LeRobotDataset(repo_id, root=root, video_backend="pyav")  # current frame only, as at eval
+    from lerobot_ghcbc.datasets.video import best_video_backend
+
+    single = LeRobotDataset(repo_id, root=root, video_backend=best_video_backend())  # current frame, as at eval
     keys = list(cfg.input_features)
     observations = []
     for i in range(n_steps):

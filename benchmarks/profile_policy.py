@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # runnable from any directory
 from policy_cost import _build
 from torch.profiler import ProfilerActivity, profile, record_function
 
@@ -52,7 +55,9 @@ def main(argv: list[str] | None = None) -> None:
         keys = list(cfg.input_features)
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-        single = LeRobotDataset(a.repo_id, root=a.root, video_backend="pyav")
+        from lerobot_ghcbc.datasets.video import best_video_backend
+
+        single = LeRobotDataset(a.repo_id, root=a.root, video_backend=best_video_backend())
         obs = []
         for i in range(a.steps):
             item = single[i]

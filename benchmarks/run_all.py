@@ -14,6 +14,7 @@ import datetime as dt
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -25,6 +26,8 @@ BENCH = Path(__file__).resolve().parent
 PY = sys.executable
 ENV = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "HF_HUB_OFFLINE": "1"}
 
+# Offline: no ImageNet download for the paper-size variants (GHCBC's paper default loads them).
+FROM_SCRATCH = {"pretrained_backbone_weights": None}
 # (label, policy, preset, extra overrides, baseline label for the ratio)
 TRAIN_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
@@ -32,14 +35,22 @@ TRAIN_VARIANTS = [
     ("ghcbc cpu_resnet18, exact history", "ghcbc", "cpu_resnet18", {"history_vision_mode": "exact"}, "act (act_cpu)"),
     ("ghcbc cpu preset (small_cnn), cached", "ghcbc", "cpu", {}, "act (act_cpu)"),
     ("act (act_paper, d512)", "act", "act_paper", {}, None),
-    ("ghcbc paper sizes + resnet18, cached", "ghcbc", "paper", {"vision_backbone": "resnet18", "history_vision_mode": "cached"}, "act (act_paper, d512)"),
-    ("ghcbc paper sizes + resnet18, exact", "ghcbc", "paper", {"vision_backbone": "resnet18"}, "act (act_paper, d512)"),
+    ("ghcbc paper sizes + resnet18, cached", "ghcbc", "paper", {"vision_backbone": "resnet18", "history_vision_mode": "cached", **FROM_SCRATCH}, "act (act_paper, d512)"),
+    ("ghcbc paper sizes + resnet18, exact", "ghcbc", "paper", {"vision_backbone": "resnet18", **FROM_SCRATCH}, "act (act_paper, d512)"),
 ]  # fmt: skip
+# lerobot-train itself, loader included (what a user's run gets), at the README's num_workers.
+E2E_VARIANTS = [
+    ("act (act_cpu)", "act", "act_cpu", {}, None),
+    ("ghcbc cpu_resnet18, cached history", "ghcbc", "cpu_resnet18", {}, "act (act_cpu)"),
+    ("ghcbc cpu_resnet18, exact history", "ghcbc", "cpu_resnet18", {"history_vision_mode": "exact"}, "act (act_cpu)"),
+    ("ghcbc cpu preset (small_cnn), cached", "ghcbc", "cpu", {}, "act (act_cpu)"),
+]  # fmt: skip
+E2E_WORKERS = 1  # the README's --num_workers
 LATENCY_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
     ("ghcbc cpu_resnet18", "ghcbc", "cpu_resnet18", {}, "act (act_cpu)"),
     ("act (act_paper, d512)", "act", "act_paper", {}, None),
-    ("ghcbc paper sizes + resnet18", "ghcbc", "paper", {"vision_backbone": "resnet18"}, "act (act_paper, d512)"),
+    ("ghcbc paper sizes + resnet18", "ghcbc", "paper", {"vision_backbone": "resnet18", **FROM_SCRATCH}, "act (act_paper, d512)"),
 ]  # fmt: skip
 
 
@@ -64,6 +75,47 @@ def ensure_dataset(root: Path, images: str, episodes: int) -> None:
     )  # fmt: skip
 
 
+LOG_WINDOW = re.compile(r"step:(\S+) .*?updt_s:([\d.]+) data_s:([\d.]+)")
+
+
+def _step_count(text: str) -> int:
+    """LeRobot's compact step counter ("150", "1K", "1.2K") back to an int."""
+    return round(float(text[:-1]) * 1000) if text.endswith("K") else int(text)
+
+
+def end_to_end(policy: str, preset: str, extra: dict, root: Path, warmup: int, steps: int) -> dict:
+    """lerobot-train steps/s from LeRobot's own per-window update + data times (loader included)."""
+    from lerobot_ghcbc.datasets.video import best_video_backend
+    from lerobot_ghcbc.presets import PRESETS
+
+    flags = {**PRESETS[preset], **extra}
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [str(Path(PY).with_name("lerobot-train")), f"--policy.type={policy}",
+               *[f"--policy.{k}={'null' if v is None else v}" for k, v in flags.items()],
+               "--dataset.repo_id=local/bench", f"--dataset.root={root}",
+               f"--dataset.video_backend={best_video_backend()}", "--policy.device=cpu",
+               "--policy.push_to_hub=false", "--wandb.enable=false", f"--steps={warmup + steps}",
+               f"--save_freq={10 * (warmup + steps)}", "--batch_size=8", f"--num_workers={E2E_WORKERS}",
+               "--log_freq=25", "--seed=0", f"--output_dir={out}/run"]  # fmt: skip
+        print("+", " ".join(cmd), flush=True)
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=ENV, cwd=REPO)
+    if proc.returncode != 0:
+        raise RuntimeError(f"lerobot-train failed: {proc.stdout[-3000:]}{proc.stderr[-3000:]}")
+    windows = [(_step_count(st), float(u) + float(d)) for st, u, d in LOG_WINDOW.findall(proc.stdout + proc.stderr)]
+    timed = [sec for st, sec in windows if st > warmup]
+    frames = json.loads((root / "meta" / "info.json").read_text())["total_frames"]
+    first_epoch = [sec for st, sec in windows if st <= max(frames // 8, 25)]
+    return {
+        "steps_per_s": round(1 / (sum(timed) / len(timed)), 3),
+        "steps_per_s_first_epoch": round(1 / (sum(first_epoch) / len(first_epoch)), 3),
+        "timed_steps": steps,
+        "warmup_steps": warmup,
+        "num_workers": E2E_WORKERS,
+        "video_backend": best_video_backend(),
+        "dataset_frames": frames,
+    }
+
+
 def _with_ratio(rows: list[dict], key: str, higher_is_better: bool) -> None:
     by_label = {r["label"]: r for r in rows}
     for r in rows:
@@ -86,6 +138,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--data-dir", type=Path, default=REPO / "outputs" / "bench")
     p.add_argument("--episodes", type=int, default=10, help="demos in the benchmark datasets (sort task)")
     p.add_argument("--train-steps", type=int, default=6, help="timed training steps per variant")
+    p.add_argument("--e2e-steps", type=int, default=125, help="timed lerobot-train steps after warm-up")
+    p.add_argument("--e2e-warmup", type=int, default=25)
     p.add_argument("--out", type=Path, default=REPO / "results" / "benchmarks.json")
     a = p.parse_args(argv)
     t_start = time.time()
@@ -109,14 +163,24 @@ def main(argv: list[str] | None = None) -> None:
         latency_rows.append({"label": label, "baseline": base, **r, "unit": "ms"})
     _with_ratio(latency_rows, "median_ms", False)
 
+    e2e_rows = []
+    for label, pol, preset, extra, base in E2E_VARIANTS:
+        r = end_to_end(pol, preset, extra, video, a.e2e_warmup, a.e2e_steps)
+        e2e_rows.append({"label": label, "baseline": base, **r, "unit": "steps/s"})
+    by_label = {r["label"]: r for r in e2e_rows}
+    for r in e2e_rows:
+        if (base := by_label.get(r["baseline"] or "")) is not None:
+            r["ratio_to_act_first_epoch"] = round(r["steps_per_s_first_epoch"] / base["steps_per_s_first_epoch"], 3)
+    _with_ratio(e2e_rows, "steps_per_s", True)
+
     loading_rows = []
-    for root in (video, png):
-        for r in _results(
-            [PY, str(BENCH / "data_loading.py"), "--root", str(root), "--workers", "0", "1", "2"]
-        ):
-            loading_rows.append(
-                {"label": f"{r['storage']}, num_workers={r['num_workers']}", **r, "unit": "items/s"}
-            )
+    for root, backends in ((video, ["torchcodec", "pyav"]), (png, ["pyav"])):
+        cmd = [PY, str(BENCH / "data_loading.py"), "--root", str(root), "--workers", "0", "1", "2",
+               "--backends", *backends, "--modes", "cached", "exact"]  # fmt: skip
+        for r in _results(cmd):
+            decoder = f", {r['video_backend']}" if r["video_backend"] else ""
+            label = f"{r['storage']}{decoder}, {r['history_vision_mode']} history, num_workers={r['num_workers']}"
+            loading_rows.append({"label": label, **r, "unit": "items/s"})
 
     sim = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -138,6 +202,7 @@ def main(argv: list[str] | None = None) -> None:
             "python": platform.python_version(),
             "gpu": None,
         },
+        "end_to_end_train": e2e_rows,
         "train_throughput": train_rows,
         "select_action_latency": latency_rows,
         "data_loading": loading_rows,
@@ -152,6 +217,8 @@ def main(argv: list[str] | None = None) -> None:
                 ["samples_per_s", "samples_per_s_first_pass", "ratio_to_act", "peak_rss_mib", "n_params"]))  # fmt: skip
     print(table("select_action (200-step rollout, temporal ensembling)", latency_rows,
                 ["median_ms", "p99_ms", "median_ms_first_quarter", "median_ms_last_quarter", "ratio_to_act"]))  # fmt: skip
+    print(table("lerobot-train end to end (loader included, batch 8)", e2e_rows,
+                ["steps_per_s", "steps_per_s_first_epoch", "ratio_to_act", "ratio_to_act_first_epoch"]))  # fmt: skip
     print(table("data loading (GHCBC history window, batch 8)", loading_rows, ["items_per_s"]))
     print(f"\nwrote {a.out} in {report['wall_s']} s")
 
