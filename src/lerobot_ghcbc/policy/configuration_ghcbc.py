@@ -379,6 +379,23 @@ class GHCBCConfig(PreTrainedConfig):
             self._check_gripper_index(field_name, key, feature)
         self._check_gripper_index("action", ACTION, self.action_feature)
 
+    def annotation_keys(self) -> list[str]:
+        """The per-frame annotations this configuration trains on (recorder / annotator output)."""
+        keys = [self.reference_state_key, self.reference_ee_pose_key] if self.pose_input == "gcbc" else []
+        return [*keys, self.steps_since_toggle_key] if self.uses_history else keys
+
+    @surface_config_errors("policy")
+    def check_dataset_annotations(self, dataset_features: dict[str, Any], root: str | None) -> None:
+        """Before training: the dataset carries :meth:`annotation_keys` (else say how to add them)."""
+        missing = [key for key in self.annotation_keys() if key not in dataset_features]
+        if missing:
+            root = root or "<dataset root>"
+            raise ValueError(
+                f"the dataset at {root} lacks the GHCBC annotations {missing} (pose_input={self.pose_input!r}, "
+                f"latent={self.latent!r}); run `lerobot-ghcbc-annotate --root {root}` once (it writes "
+                f"{root}_ghcbc), then train with --dataset.root={root}_ghcbc."
+            )
+
     def _check_gripper_index(self, field_name: str, key: str, feature: PolicyFeature) -> None:
         if self.gripper_index is not None and not 0 <= self.gripper_index < feature.shape[-1]:
             raise ValueError(

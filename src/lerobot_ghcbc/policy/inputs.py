@@ -47,18 +47,13 @@ def gc_inputs(
 
 def check_annotations(config: GHCBCConfig, batch: dict[str, Tensor]) -> None:
     """The recorder's / annotator's per-frame keys that this configuration trains on."""
-    needed = []
-    if config.pose_input == "gcbc":
-        needed += [config.reference_state_key, config.reference_ee_pose_key]
-    if config.uses_history:
-        needed.append(config.steps_since_toggle_key)
-    missing = [key for key in needed if key not in batch]
+    missing = [key for key in config.annotation_keys() if key not in batch]
     if missing:
         raise ValueError(
             f"The training batch lacks the GHCBC annotations {missing} (pose_input={config.pose_input!r}, "
             f"latent={config.latent!r}). Annotate the dataset once with "
             "`lerobot-ghcbc-annotate --root <dataset root>` (it writes reference poses and "
-            "steps since the last gripper toggle), then train again."
+            "steps since the last gripper toggle to <dataset root>_ghcbc), then train on that root."
         )
 
 

@@ -82,6 +82,9 @@ class GHCBCPolicy(PreTrainedPolicy):
             )
         super().__init__(config)
         config.validate_features()
+        if getattr(dataset_meta, "features", None) is not None:  # training: fail before the first step
+            root = getattr(dataset_meta, "root", None)
+            config.check_dataset_annotations(dataset_meta.features, None if root is None else str(root))
         self.config = config
         self.model = GHCBC(config)
 
@@ -388,9 +391,14 @@ class GHCBC(nn.Module):
             masks.append(~inputs["history_valid"])
             padding = torch.cat(masks, dim=1)  # (B, S) True = padding
         latent_in = torch.cat(parts, dim=1).transpose(0, 1)  # (S, B, D)
-        cls_out = self.latent_encoder(
-            latent_in, pos_embed=self.latent_pos_embed.transpose(0, 1), key_padding_mask=padding
-        )[0]  # (B, D)
+        pos = self.latent_pos_embed.transpose(0, 1)  # (S, 1, D)
+        # Tokens that are padding for every sample cannot be attended to: dropping them leaves the
+        # CLS output unchanged (each token keeps its own position embedding) and spares most of the
+        # encoder right after a toggle, when the history is short.
+        keep = ~padding.all(dim=0)  # (S,)
+        if not bool(keep.all()):
+            latent_in, pos, padding = latent_in[keep], pos[keep], padding[:, keep]
+        cls_out = self.latent_encoder(latent_in, pos_embed=pos, key_padding_mask=padding)[0]  # (B, D)
         params = self.latent_output_proj(cls_out)
         mu, log_sigma_x2 = params[:, : config.latent_dim], params[:, config.latent_dim :]
         if self.training or config.latent_inference == "sample":
