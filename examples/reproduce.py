@@ -1,16 +1,20 @@
-"""Reproduce the paper's comparison: GHCBC vs LeRobot's ACT on the three Sawyer tasks, and the
-sorting ablation (Table 2 rows 2-7), through LeRobot's own `lerobot-train` / `lerobot-eval`.
+"""Reproduce the paper's comparison: GHCBC vs LeRobot's ACT and row 1 on the three Sawyer tasks, and
+the sorting ablation (Table 2 rows 2-7), through LeRobot's own `lerobot-train` / `lerobot-eval`.
 
-Every stage is idempotent or resumable, so the whole pipeline can be re-run after an interruption:
+Every stage skips what already exists, so the pipeline can be re-run after any interruption:
 
-    python examples/reproduce.py record      # 50 demos per task, EE and joint action spaces
-    python examples/reproduce.py train       # ghcbc (EE out) and act (joint in/out), same demos/steps/batch
-    python examples/reproduce.py evaluate    # every saved checkpoint, 50 episodes, fixed eval seeds
-    python examples/reproduce.py collect     # results/summary.json, table.md, plots (every run on disk)
-    python examples/reproduce.py all         # the four above in order
+    python examples/reproduce.py record       # 50 demos per task, EE and joint action spaces
+    python examples/reproduce.py train        # ghcbc (EE), act and row1 (joint): same demos/steps/batch
+    python examples/reproduce.py evaluate     # every checkpoint on validation seeds 100000.. (--val-episodes)
+    python examples/reproduce.py test         # best-by-validation and final checkpoint on test seeds 200000..
+    python examples/reproduce.py blind-floor  # the demos' mean trajectory replayed on the test seeds
+    python examples/reproduce.py collect      # results/summary.json, table.md, plots (every run on disk)
+    python examples/reproduce.py all          # the six above in order
 
-`--policies row2 row3 ...` selects ablation rows (sorting only by default). `--dry-run` prints the
-commands instead of running them.
+`row1` is Table 2's row 1 inside the plugin (GHCBC with joint input, CVAE latent, joint dataset: the
+same backbone and normalisation as ghcbc); `act` is LeRobot's ACT. Both run on every task; the
+headline gap is GHCBC vs the stronger of the two. `--policies row2 row3 ...` adds ablation rows
+(sorting only). `--dry-run` prints the commands instead of running them.
 """
 
 from __future__ import annotations
@@ -18,27 +22,53 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime as dt
+import importlib.util
 import json
 import os
 import shlex
 import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from results_tools import markdown_table, plot_curves, read_eval_info, summarise, write_atomic
+from results_tools import (
+    HEADLINE,
+    EvalPoint,
+    markdown_table,
+    plot_curves,
+    read_eval_info,
+    select_best,
+    summarise,
+    train_hours,
+    wilson_interval,
+    write_atomic,
+)
 
 from lerobot_ghcbc.presets import as_cli_flags
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("sort", "push_button", "basketball")
-EVAL_SEED = 100_000  # evaluation seeds 100000.. never overlap the demo seeds 0..(a few hundred)
 DEMO_SEED = 0
+# Seeds never overlap: demos 0..(a few hundred), validation (checkpoint selection) 100000..,
+# test (the reported numbers) 200000..
+VAL_SEED = 100_000
+TEST_SEED = 200_000
+EVAL_SEED = VAL_SEED  # the name older scripts import
 
-# Paper Table 2. Row 1 is LeRobot's own ACT (joint in / joint out); rows 2-7 are GHCBC ablations
-# with EE-pose output. `row7` is the full method and is reported as `ghcbc`.
+# Preset names (lerobot_ghcbc.presets) per --preset; module-level so a recipe sweep can switch them.
+GHCBC_PRESET = "cpu"
+ACT_PRESET = "act_cpu"
+GHCBC_PAPER_PRESET = "paper"
+ACT_PAPER_PRESET = "act_paper"
+
+# Paper Table 2, as GHCBC ablations (`--policy.*` flags); `ghcbc` is row 7, the full method. Row 1
+# is ACT: LeRobot's own (`act`) and `row1`, which holds the backbone and normalisation equal to
+# GHCBC's (LeRobot's ACT cannot train a from-scratch-trainable normalisation).
 ROWS: dict[str, dict[str, str]] = {
+    "row1": {"pose_input": "joint", "latent": "cvae", "ee_pose_key": "null"},
     "row2": {"pose_input": "joint", "latent": "cvae"},
     "row3": {"pose_input": "joint+ee", "latent": "cvae"},
     "row4": {"pose_input": "gcbc", "latent": "cvae"},
@@ -47,6 +77,9 @@ ROWS: dict[str, dict[str, str]] = {
     "ghcbc": {"pose_input": "gcbc", "latent": "hcbc_actions_images"},
 }
 POLICIES = ("ghcbc", "act", *[r for r in ROWS if r != "ghcbc"])
+JOINT_POLICIES = ("act", "row1")  # trained on the joint dataset, evaluated with joint actions
+LATENT_PRIOR_POLICIES = ("ghcbc",)  # also tested with z = 0 (is the HC history used? issue 13)
+STAGES = ("record", "train", "evaluate", "test", "blind-floor", "collect")
 
 
 @dataclasses.dataclass
@@ -58,14 +91,19 @@ class Args:
     steps: int
     batch_size: int
     save_freq: int
-    eval_episodes: int
+    val_episodes: int
+    test_episodes: int
     eval_batch_size: int
     eval_steps: list[int] | None
+    test_unfinished: bool
     num_workers: int
+    device: str
+    video_backend: str
+    preset: str
+    pretrained_weights: str
     data_dir: Path
     runs_dir: Path
     results_dir: Path
-    preset: str
     dry_run: bool
 
 
@@ -98,19 +136,31 @@ def bin_(name: str) -> str:
     return str(exe) if exe.exists() else name
 
 
+def rel(path: Path) -> str:
+    return str(path.relative_to(REPO, walk_up=True))
+
+
+def space_of(pol: str) -> str:
+    return "joint" if pol in JOINT_POLICIES else "ee_pose"
+
+
 def dataset_root(a: Args, task: str, space: str) -> Path:
     return a.data_dir / f"{task}_{space}"
 
 
+def presets_for(preset: str) -> tuple[str, str]:
+    """(GHCBC preset, ACT preset) of --preset."""
+    return (GHCBC_PRESET, ACT_PRESET) if preset == "cpu" else (GHCBC_PAPER_PRESET, ACT_PAPER_PRESET)
+
+
 def pairs(a: Args) -> list[tuple[str, str]]:
-    """(task, policy) pairs: ghcbc and act on every task, ablation rows on sorting only."""
-    out = []
-    for task in a.tasks:
-        for pol in a.policies:
-            if pol in ROWS and pol != "ghcbc" and task != "sort":
-                continue
-            out.append((task, pol))
-    return out
+    """(task, policy) pairs: ghcbc, act and row1 on every task, ablation rows 2-6 on sorting only."""
+    return [
+        (task, pol)
+        for task in a.tasks
+        for pol in a.policies
+        if pol in HEADLINE or pol not in ROWS or task == "sort"
+    ]
 
 
 def stage_record(a: Args) -> None:
@@ -136,36 +186,101 @@ def stage_record(a: Args) -> None:
             run(cmd, a.dry_run)
 
 
+def policy_flags(a: Args, pol: str) -> list[str]:
+    ghcbc_preset, act_preset = presets_for(a.preset)
+    if pol == "act":
+        flags = ["--policy.type=act", *as_cli_flags(act_preset)]
+    else:
+        flags = ["--policy.type=ghcbc", *as_cli_flags(ghcbc_preset)]
+        flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
+    if a.pretrained_weights == "none":  # offline machines: no ImageNet download, for both policies
+        flags = [f for f in flags if not f.startswith("--policy.pretrained_backbone_weights=")]
+        flags.append("--policy.pretrained_backbone_weights=null")
+    return flags
+
+
+def run_dir_of(a: Args, task: str, pol: str) -> Path:
+    return a.runs_dir / task / pol
+
+
+def train_log(run_dir: Path) -> Path:
+    return run_dir.parent / f"{run_dir.name}.train.log"
+
+
+def launch_record(run_dir: Path) -> Path:
+    """Beside the run (lerobot-train refuses an existing output dir): the commands that trained it."""
+    return run_dir.parent / f"{run_dir.name}.train.json"
+
+
 def train_command(a: Args, task: str, pol: str) -> list[str]:
-    out = a.runs_dir / task / pol
-    common = [
+    out = run_dir_of(a, task, pol)
+    root = dataset_root(a, task, space_of(pol))
+    return [
+        bin_("lerobot-train"),
+        f"--dataset.repo_id=local/{root.name}",
+        f"--dataset.root={root}",
+        f"--dataset.video_backend={a.video_backend}",
+        *policy_flags(a, pol),
         f"--output_dir={out}",
         f"--steps={a.steps}",
         f"--batch_size={a.batch_size}",
         f"--save_freq={a.save_freq}",
         f"--num_workers={a.num_workers}",
         "--log_freq=50",
-        "--policy.device=cpu",
+        f"--policy.device={a.device}",
         "--policy.push_to_hub=false",
-        "--dataset.video_backend=pyav",
         "--wandb.enable=false",
         "--seed=1000",
         f"--job_name={task}_{pol}",
     ]
-    if pol == "act":
-        root = dataset_root(a, task, "joint")
-        flags = ["--policy.type=act", *as_cli_flags("act_cpu" if a.preset == "cpu" else "act_paper")]
-    else:
-        root = dataset_root(a, task, "ee_pose")
-        flags = ["--policy.type=ghcbc", *as_cli_flags("cpu_resnet18" if a.preset == "cpu" else "paper")]
-        flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
+
+
+def resume_command(a: Args, run_dir: Path) -> list[str]:
+    """LeRobot continues the step count, optimiser and scheduler; the device, decoder and
+    checkpoint schedule follow this machine and the new --steps (CLI overrides the saved config)."""
+    cfg = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     return [
         bin_("lerobot-train"),
-        f"--dataset.repo_id=local/{root.name}",
-        f"--dataset.root={root}",
-        *flags,
-        *common,
+        f"--config_path={cfg}",
+        "--resume=true",
+        f"--steps={a.steps}",
+        f"--save_freq={a.save_freq}",
+        f"--policy.device={a.device}",
+        f"--dataset.video_backend={a.video_backend}",
     ]
+
+
+def hardware(device: str) -> str:
+    cores = f"{os.cpu_count()} CPU cores"
+    if device == "cuda":
+        import torch
+
+        return f"{cores}, {torch.cuda.get_device_name(0)}"
+    return f"{cores}, {'Apple GPU (mps)' if device == 'mps' else 'no GPU'}"
+
+
+def record_launch(a: Args, run_dir: Path, cmd: list[str], fresh: bool) -> None:
+    path = launch_record(run_dir)
+    rec: dict[str, Any] = json.loads(path.read_text()) if path.exists() and not fresh else {}
+    if fresh:
+        ghcbc_preset, act_preset = presets_for(a.preset)
+        rec = {
+            "command": portable(cmd),
+            "preset": a.preset,
+            "policy_preset": act_preset if run_dir.name == "act" else ghcbc_preset,
+            "pretrained_weights": a.pretrained_weights,
+            "sessions": [],
+        }
+    rec.setdefault("sessions", []).append(
+        {
+            "started": dt.datetime.now().isoformat(timespec="seconds"),
+            "command": portable(cmd),
+            "device": a.device,
+            "hardware": hardware(a.device),
+        }
+    )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(path, json.dumps(rec, indent=2) + "\n")
 
 
 def last_step(run_dir: Path) -> int | None:
@@ -173,76 +288,243 @@ def last_step(run_dir: Path) -> int | None:
     return json.loads(state.read_text())["step"] if state.exists() else None
 
 
+def target_steps(run_dir: Path) -> int | None:
+    """The --steps the run was last launched with (its saved train config)."""
+    cfg = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    return json.loads(cfg.read_text()).get("steps") if cfg.exists() else None
+
+
 def stage_train(a: Args) -> None:
     for task, pol in pairs(a):
-        out = a.runs_dir / task / pol
+        out = run_dir_of(a, task, pol)
         done = last_step(out)
-        cmd = train_command(a, task, pol)
         if done is not None and done >= a.steps:
             print(f"[train] {out} finished at step {done}, skipping")
             continue
-        if done is not None:  # resume: LeRobot continues the step count, optimiser and scheduler
-            cfg = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
-            cmd = [bin_("lerobot-train"), f"--config_path={cfg}", "--resume=true", f"--steps={a.steps}"]
-        elif out.exists() and not a.dry_run:
+        fresh = done is None
+        cmd = train_command(a, task, pol) if fresh else resume_command(a, out)
+        if fresh and out.exists() and not a.dry_run:
             shutil.rmtree(out)  # started but never checkpointed: nothing to resume from
-        run(cmd, a.dry_run, log=out.parent / f"{pol}.train.log")
+        if not a.dry_run:
+            record_launch(a, out, cmd, fresh)
+        run(cmd, a.dry_run, log=train_log(out))
 
 
 def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
     ckpts = []
     for d in sorted((run_dir / "checkpoints").glob("[0-9]*")):
-        if (d / "pretrained_model" / "model.safetensors").exists():
+        if d.name.isdigit() and (d / "pretrained_model" / "model.safetensors").exists():
             ckpts.append((int(d.name), d / "pretrained_model"))
     return ckpts
 
 
+def eval_command(
+    a: Args, task: str, pol: str, model: Path, out: Path, seed: int, n_episodes: int, extra: list[str]
+) -> list[str]:
+    return [
+        bin_("lerobot-eval"),
+        f"--policy.path={model}",
+        "--env.type=ghcbc_sawyer",
+        f"--env.task={task}",
+        f"--env.action_space={space_of(pol)}",
+        f"--eval.n_episodes={n_episodes}",
+        f"--eval.batch_size={min(a.eval_batch_size, n_episodes)}",
+        f"--seed={seed}",
+        f"--output_dir={out}",
+        f"--policy.device={a.device}",
+        *extra,
+    ]
+
+
+def attach_failures(eval_dir: Path) -> None:
+    """Store the episodes' failure categories in eval_info.json, so its copy in results/ has them."""
+    try:
+        from lerobot_ghcbc.evaluation.failures import attach_outcomes
+    except ImportError:
+        return
+    try:
+        attach_outcomes(eval_dir)
+    except (FileNotFoundError, KeyError, ValueError) as e:
+        print(f"[eval] no failure categories for {eval_dir.name}: {e}")
+
+
+def evaluate_into(
+    a: Args,
+    task: str,
+    pol: str,
+    model: Path,
+    out: Path,
+    seed: int,
+    n_episodes: int,
+    extra: Sequence[str] = (),
+) -> None:
+    """One lerobot-eval run into `out`, via `out.partial`: only complete evaluations count."""
+    if (out / "eval_info.json").exists():
+        return
+    tmp = out.with_name(out.name + ".partial")
+    if tmp.exists() and not a.dry_run:
+        shutil.rmtree(tmp)
+    cmd = eval_command(a, task, pol, model, tmp, seed, n_episodes, list(extra))
+    run(cmd, a.dry_run, log=out.parent / f"{out.name}.log")
+    if not a.dry_run:
+        attach_failures(tmp)
+        tmp.rename(out)
+
+
+def evaluations(eval_root: Path, seed: int) -> dict[int, EvalPoint]:
+    """{step: evaluation} of the complete evaluations under `eval_root` (<step>/eval_info.json)."""
+    return {
+        int(p.parent.name): read_eval_info(p, int(p.parent.name), seed)
+        for p in sorted(eval_root.glob("*/eval_info.json"))
+        if p.parent.name.isdigit()  # not the .partial of an interrupted one
+    }
+
+
 def stage_evaluate(a: Args) -> None:
     for task, pol in pairs(a):
-        run_dir = a.runs_dir / task / pol
-        space = "joint" if pol == "act" else "ee_pose"
+        run_dir = run_dir_of(a, task, pol)
         for step, model in checkpoints(run_dir):
             if a.eval_steps is not None and step not in a.eval_steps:
                 continue
-            out = run_dir / "eval" / f"{step:06d}"
-            if (out / "eval_info.json").exists():
-                continue
-            tmp = out.with_name(out.name + ".partial")
-            if tmp.exists() and not a.dry_run:
-                shutil.rmtree(tmp)
-            cmd = [
-                bin_("lerobot-eval"),
-                f"--policy.path={model}",
-                "--env.type=ghcbc_sawyer",
-                f"--env.task={task}",
-                f"--env.action_space={space}",
-                f"--eval.n_episodes={a.eval_episodes}",
-                f"--eval.batch_size={a.eval_batch_size}",
-                f"--seed={EVAL_SEED}",
-                f"--output_dir={tmp}",
-                "--policy.device=cpu",
-            ]
-            run(cmd, a.dry_run, log=run_dir / "eval" / f"{step:06d}.log")
-            if not a.dry_run:
-                tmp.rename(out)  # only complete evaluations count
+            evaluate_into(a, task, pol, model, run_dir / "eval" / f"{step:06d}", VAL_SEED, a.val_episodes)
+
+
+def reported_steps(run_dir: Path) -> tuple[int, int] | None:
+    """(best-by-validation step, final step) of a run, or None (no checkpoints or no validation)."""
+    ckpts = dict(checkpoints(run_dir))
+    val = evaluations(run_dir / "eval", VAL_SEED)
+    validated = [p for s, p in val.items() if s in ckpts]
+    if not validated:
+        return None
+    if missing := sorted(set(ckpts) - set(val)):
+        print(f"[test] {run_dir}: checkpoints {missing} have no validation yet; best is over {sorted(val)}")
+    return select_best(validated).step, max(ckpts)
+
+
+def stage_test(a: Args) -> None:
+    for task, pol in pairs(a):
+        run_dir = run_dir_of(a, task, pol)
+        done, target = last_step(run_dir), target_steps(run_dir)
+        if not a.test_unfinished and (done is None or target is None or done < target):
+            state = "not trained yet" if done is None else f"training not finished (step {done} of {target})"
+            print(f"[test] {run_dir}: {state}, skipping (--test-unfinished tests it anyway)")
+            continue
+        targets = reported_steps(run_dir)
+        if targets is None:
+            print(f"[test] {run_dir}: no validated checkpoint yet (run evaluate first), skipping")
+            continue
+        ckpts = dict(checkpoints(run_dir))
+        for step in sorted(set(targets)):
+            name = f"{step:06d}"
+            evaluate_into(a, task, pol, ckpts[step], run_dir / "test" / name, TEST_SEED, a.test_episodes)
+            if pol in LATENT_PRIOR_POLICIES:
+                prior = ["--policy.latent_prior_at_inference=true"]
+                evaluate_into(
+                    a,
+                    task,
+                    pol,
+                    ckpts[step],
+                    run_dir / "test_prior" / name,
+                    TEST_SEED,
+                    a.test_episodes,
+                    prior,
+                )
+
+
+def blind_floor_available() -> bool:
+    try:
+        return importlib.util.find_spec("lerobot_ghcbc.evaluation.blind_floor") is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def stage_blind_floor(a: Args) -> None:
+    """Per task, the demos' mean EE trajectory replayed open loop on the test seeds."""
+    if not blind_floor_available():
+        print("[blind-floor] lerobot_ghcbc.evaluation.blind_floor is not installed, skipping")
+        return
+    out = a.results_dir / "blind_floor.json"
+    have = json.loads(out.read_text()) if out.exists() else {}
+    for task in a.tasks:
+        if (r := have.get(task)) and r.get("seed") == TEST_SEED and r.get("n_episodes") == a.test_episodes:
+            print(f"[blind-floor] {task} in {out}, skipping")
+            continue
+        root = dataset_root(a, task, "ee_pose")
+        if not (root / "meta" / "info.json").exists() and not a.dry_run:
+            print(f"[blind-floor] {root} not recorded yet, skipping {task}")
+            continue
+        exe = bin_("lerobot-ghcbc-blind-floor")
+        prog = [exe] if Path(exe).exists() else [sys.executable, "-m", "lerobot_ghcbc.evaluation.blind_floor"]
+        cmd = [
+            *prog,
+            f"--root={root}",
+            f"--task={task}",
+            f"--n-episodes={a.test_episodes}",
+            f"--seed={TEST_SEED}",
+            f"--output={out}",
+        ]
+        if not a.dry_run:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        run(cmd, a.dry_run, log=a.runs_dir / "blind_floor" / f"{task}.log")
+
+
+def read_blind_floor(path: Path) -> dict[str, dict[str, Any]]:
+    """{task: blind floor record for summary.json} from the blind-floor command's JSON."""
+    if not path.exists():
+        return {}
+    out = {}
+    for task, r in json.loads(path.read_text()).items():
+        n = int(r["n_episodes"])
+        k = sum(map(bool, r["successes"])) if "successes" in r else round(r["pc_success"] * n / 100)
+        out[task] = {
+            "pc_success": round(100 * k / n, 1),
+            "ci95": list(wilson_interval(k, n)),
+            "n_episodes": n,
+            "seed": r.get("seed"),
+            "seeds": f"{r['seed']}..{r['seed'] + n - 1}" if r.get("seed") is not None else None,
+            "failures": r.get("failures", {}),
+            "dataset": r.get("dataset"),
+        }
+    return out
+
+
+def model_facts(run_dir: Path) -> dict[str, Any]:
+    """image_shape (C, H, W as the policy sees it) and backbone from the last checkpoint's config.json."""
+    ckpts = checkpoints(run_dir)
+    path = ckpts[-1][1] / "config.json" if ckpts else None
+    if path is None or not path.exists():
+        return {"image_shape": None, "backbone": None, "backbone_weights": None}
+    cfg = json.loads(path.read_text())
+    shape = next(
+        (f["shape"] for f in (cfg.get("input_features") or {}).values() if f.get("type") == "VISUAL"), None
+    )
+    if shape is not None and cfg.get("resize_shape"):
+        shape = [shape[0], *cfg["resize_shape"]]
+    return {
+        "image_shape": shape,
+        "backbone": cfg.get("vision_backbone"),
+        "backbone_weights": cfg.get("pretrained_backbone_weights"),
+    }
 
 
 def stage_collect(a: Args) -> None:
-    """Summarise every evaluation; copy each eval_info.json (and the final checkpoint's first
+    """Summarise every evaluation; copy each eval_info.json (and the reported checkpoint's first
     episode video) into results/ so every committed number can be checked without the ignored
     outputs/ tree."""
-    summary: dict = {}
+    summary: dict[str, dict[str, Any]] = {}
     copies: list[tuple[Path, Path]] = []
+    floors = read_blind_floor(a.results_dir / "blind_floor.json")
     # Always every task and policy found on disk, whatever --tasks/--policies say: summary.json
     # is rewritten whole, so collecting a subset would silently drop the other results.
     for task, pol in pairs(dataclasses.replace(a, tasks=list(TASKS), policies=list(POLICIES))):
-        run_dir = a.runs_dir / task / pol
-        points = [
-            read_eval_info(p, int(p.parent.name)) for p in sorted((run_dir / "eval").glob("*/eval_info.json"))
-        ]
-        if not points:
+        run_dir = run_dir_of(a, task, pol)
+        val = evaluations(run_dir / "eval", VAL_SEED)
+        if not val:
             continue
-        root = dataset_root(a, task, "joint" if pol == "act" else "ee_pose")
+        tests = evaluations(run_dir / "test", TEST_SEED)
+        prior = evaluations(run_dir / "test_prior", TEST_SEED) if pol in LATENT_PRIOR_POLICIES else None
+        ckpts = checkpoints(run_dir)
+        root = dataset_root(a, task, space_of(pol))
         info = (
             json.loads((root / "meta" / "info.json").read_text())
             if (root / "meta" / "info.json").exists()
@@ -250,39 +532,71 @@ def stage_collect(a: Args) -> None:
         )
         cfg_path = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
         train_cfg = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
+        launch = json.loads(launch_record(run_dir).read_text()) if launch_record(run_dir).exists() else {}
         run_args = dataclasses.replace(
             a,
             steps=train_cfg.get("steps", a.steps),
             batch_size=train_cfg.get("batch_size", a.batch_size),
             save_freq=train_cfg.get("save_freq", a.save_freq),
             num_workers=train_cfg.get("num_workers", a.num_workers),
+            preset=launch.get("preset", a.preset),
+            pretrained_weights=launch.get("pretrained_weights", a.pretrained_weights),
         )
+        hours, hours_at = train_hours([train_log(run_dir)])
+        points = list(val.values())
+        extra_flags = f" --preset {run_args.preset}" if run_args.preset != "cpu" else ""
+        if run_args.pretrained_weights != "default":
+            extra_flags += f" --pretrained-weights {run_args.pretrained_weights}"
+        sessions = launch.get("sessions") or [{}]
+        newest = max(p.eval_info.stat().st_mtime for p in [*points, *tests.values(), *(prior or {}).values()])
         meta = {
             "train_steps": last_step(run_dir),
             "batch_size": train_cfg.get("batch_size", a.batch_size),
             "n_demos": info.get("total_episodes"),
-            "eval_seeds": f"{EVAL_SEED}..{EVAL_SEED + points[-1].n_episodes - 1}",
-            # The exact lerobot-train command, rebuilt from the run's own saved train config.
-            "command": portable(train_command(run_args, task, pol)),
+            "eval_seeds": f"{VAL_SEED}..{VAL_SEED + points[-1].n_episodes - 1}",
+            # The exact lerobot-train command that started the run (else rebuilt from its saved config).
+            "command": launch.get("command") or portable(train_command(run_args, task, pol)),
+            "preset": launch.get("policy_preset"),
             "reproduce": f"python examples/reproduce.py train --tasks {task} --policies {pol} "
-            f"--steps {run_args.steps} --batch-size {run_args.batch_size} --save-freq {run_args.save_freq}",
-            "checkpoints": str((run_dir / "checkpoints").relative_to(REPO, walk_up=True)),
+            f"--steps {run_args.steps} --batch-size {run_args.batch_size} --save-freq {run_args.save_freq}"
+            f"{extra_flags}",
+            "checkpoints": rel(run_dir / "checkpoints"),
             # When the newest evaluation ran (not when collect ran: results gather over sessions).
-            "date": dt.date.fromtimestamp(points[-1].eval_info.stat().st_mtime).isoformat(),
-            "hardware": f"{os.cpu_count()} CPU cores, no GPU",
+            "date": dt.date.fromtimestamp(newest).isoformat(),
+            "hardware": sessions[-1].get("hardware", f"{os.cpu_count()} CPU cores, no GPU"),
+            "train_hours": hours,
+            **model_facts(run_dir),
+            "blind_floor": floors.get(task),
         }
-        entry = summarise(points, meta)
+        entry = summarise(
+            points, meta, tests, prior, final_step=ckpts[-1][0] if ckpts else None, hours_at_step=hours_at
+        )
         if entry["final_step"] != entry["train_steps"]:
             print(
                 f"[collect] {task}/{pol}: trained to step {entry['train_steps']} but the last evaluated "
                 f"checkpoint is step {entry['final_step']}; 'final' refers to step {entry['final_step']}"
             )
-        kept = [(pt.eval_info, a.results_dir / "eval" / task / pol / f"{pt.step:06d}.json") for pt in points]
-        videos = sorted((points[-1].eval_info.parent / "videos").glob("*/eval_episode_0.mp4"))
+        print(
+            f"[collect] {task}/{pol}: plateau={entry['plateau']} "
+            f"(validation {[c['pc_success'] for c in entry['curve'][-3:]]} at steps "
+            f"{[c['step'] for c in entry['curve'][-3:]]})"
+        )
+        dest = a.results_dir
+        kept = [(pt.eval_info, dest / "eval" / task / pol / f"{pt.step:06d}.json") for pt in points]
+        entry["eval_info"] = [rel(dst) for _, dst in kept]
+        for key, sub, evals in (("test", "test", tests), ("test_latent_prior", "test_prior", prior or {})):
+            for pt in evals.values():
+                dst = dest / sub / task / pol / f"{pt.step:06d}.json"
+                kept.append((pt.eval_info, dst))
+                for rec in (entry.get(key) or {}).values():
+                    if rec and rec["step"] == pt.step:
+                        rec["eval_info"] = rel(dst)
+        shown = tests.get(entry["selection"]["best_step"]) or points[-1]
+        videos = sorted((shown.eval_info.parent / "videos").glob("*/eval_episode_0.mp4"))
         if videos:
-            kept.append((videos[0], a.results_dir / "videos" / f"{task}_{pol}_step{points[-1].step}.mp4"))
-            entry["video"] = str(kept[-1][1].relative_to(REPO, walk_up=True))
-        entry["eval_info"] = [str(dst.relative_to(REPO, walk_up=True)) for _, dst in kept[: len(points)]]
+            kind = "_test" if shown in tests.values() else ""
+            kept.append((videos[0], dest / "videos" / f"{task}_{pol}{kind}_step{shown.step}.mp4"))
+            entry["video"] = rel(kept[-1][1])
         copies += kept
         summary.setdefault(task, {})[pol] = entry
     if not summary:
@@ -300,7 +614,7 @@ def stage_collect(a: Args) -> None:
     # Copies whose run is no longer on disk (deleted or retracted) would back no number in
     # summary.json; remove them so results/ stays one consistent snapshot (git keeps the history).
     wanted = {dst for _, dst in copies}
-    for sub in ("eval", "videos"):
+    for sub in ("eval", "test", "test_prior", "videos"):
         for stale in sorted(p for p in (a.results_dir / sub).rglob("*") if p.is_file() and p not in wanted):
             print(f"[collect] removing {stale}: its run is not in {a.runs_dir}")
             stale.unlink()
@@ -313,47 +627,112 @@ def stage_collect(a: Args) -> None:
 
 def parse_args(argv: list[str] | None = None) -> Args:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("stage", choices=["record", "train", "evaluate", "collect", "all"])
+    p.add_argument("stage", choices=[*STAGES, "all"])
     p.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)
-    p.add_argument("--policies", nargs="+", default=["ghcbc", "act"], choices=POLICIES)
+    p.add_argument("--policies", nargs="+", default=list(HEADLINE), choices=POLICIES)
     p.add_argument("--num-episodes", type=int, default=50, help="demos per task (paper: 50)")
     p.add_argument("--steps", type=int, default=6000, help="training steps, identical for every policy")
     p.add_argument("--batch-size", type=int, default=8, help="identical for every policy (paper code: 8)")
-    p.add_argument("--save-freq", type=int, default=1000, help="checkpoint (and later evaluation) schedule")
-    p.add_argument("--eval-episodes", type=int, default=50)
+    p.add_argument(
+        "--save-freq",
+        type=int,
+        default=None,
+        help="checkpoint (and validation) schedule; default steps // 10",
+    )
+    p.add_argument(
+        "--val-episodes",
+        "--eval-episodes",
+        dest="val_episodes",
+        type=int,
+        default=20,
+        help=f"validation episodes per checkpoint, seeds {VAL_SEED}..",
+    )
+    p.add_argument(
+        "--test-episodes",
+        type=int,
+        default=100,
+        help=f"test episodes per reported checkpoint, seeds {TEST_SEED}..",
+    )
     p.add_argument("--eval-batch-size", type=int, default=2)
     p.add_argument(
         "--eval-steps",
         type=int,
         nargs="+",
         default=None,
-        help="evaluate only the checkpoints saved at these steps (default: every saved checkpoint)",
+        help="validate only the checkpoints saved at these steps (default: every saved checkpoint)",
+    )
+    p.add_argument(
+        "--test-unfinished",
+        action="store_true",
+        help="test runs whose training has not reached its --steps yet (interim numbers)",
     )
     p.add_argument("--num-workers", type=int, default=1)
+    p.add_argument(
+        "--device", default=None, help="torch device for training and evaluation (default: cuda > mps > cpu)"
+    )
+    p.add_argument(
+        "--video-backend", default=None, help="dataset decoder (default: torchcodec if it works, else pyav)"
+    )
     p.add_argument(
         "--preset",
         choices=["cpu", "paper"],
         default="cpu",
-        help="cpu: small backbone/dims for this 2-core machine (ACT matched); paper: Table 3",
+        help=f"cpu: {GHCBC_PRESET} / {ACT_PRESET} presets (2-core machine); "
+        f"paper: {GHCBC_PAPER_PRESET} / {ACT_PAPER_PRESET} (Table 3)",
+    )
+    p.add_argument(
+        "--pretrained-weights",
+        choices=["default", "none"],
+        default="default",
+        help="none: train both backbones from scratch (--policy.pretrained_backbone_weights=null; offline machines)",
     )
     p.add_argument("--data-dir", type=Path, default=REPO / "data")
     p.add_argument("--runs-dir", type=Path, default=REPO / "outputs" / "reproduce")
     p.add_argument("--results-dir", type=Path, default=REPO / "results")
     p.add_argument("--dry-run", action="store_true")
     ns = p.parse_args(argv)
-    for name in ("num_episodes", "steps", "batch_size", "save_freq", "eval_episodes", "eval_batch_size"):
-        if getattr(ns, name) <= 0:
-            p.error(f"--{name.replace('_', '-')} must be > 0, got {getattr(ns, name)}")
+    flags = {"val_episodes": "--val-episodes"}
+    for name in (
+        "num_episodes",
+        "steps",
+        "batch_size",
+        "save_freq",
+        "val_episodes",
+        "test_episodes",
+        "eval_batch_size",
+    ):
+        value = getattr(ns, name)
+        if value is not None and value <= 0:
+            p.error(f"{flags.get(name, '--' + name.replace('_', '-'))} must be > 0, got {value}")
+    if ns.save_freq is None:
+        ns.save_freq = max(1, ns.steps // 10)  # checkpoints at least every 10 % of the run
+    elif ns.save_freq > max(1, ns.steps // 10):
+        print(
+            f"[reproduce] --save-freq {ns.save_freq} checkpoints less often than every 10 % of {ns.steps} steps"
+        )
+    if ns.device is None:
+        from lerobot_ghcbc.device import best_device
+
+        ns.device = best_device()
+    if ns.video_backend is None:
+        from lerobot_ghcbc.datasets.video import best_video_backend
+
+        ns.video_backend = best_video_backend()
     return Args(**vars(ns))
 
 
 def main(argv: list[str] | None = None) -> None:
     a = parse_args(argv)
-    stages = ["record", "train", "evaluate", "collect"] if a.stage == "all" else [a.stage]
-    for s in stages:
-        {"record": stage_record, "train": stage_train, "evaluate": stage_evaluate, "collect": stage_collect}[
-            s
-        ](a)
+    stages = {
+        "record": stage_record,
+        "train": stage_train,
+        "evaluate": stage_evaluate,
+        "test": stage_test,
+        "blind-floor": stage_blind_floor,
+        "collect": stage_collect,
+    }
+    for s in STAGES if a.stage == "all" else [a.stage]:
+        stages[s](a)
 
 
 if __name__ == "__main__":

@@ -1,16 +1,32 @@
-"""The results pipeline of examples/reproduce.py: Wilson intervals, best/final, summary schema."""
+"""The results pipeline of examples/reproduce.py: validation/test protocol, summary schema, tables,
+plots, training hours, and the commands each stage issues (dry runs on fabricated run trees)."""
 
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from pathlib import Path
 
 import pytest
 
+# examples/ is on the test path (pyproject: [tool.pytest.ini_options] pythonpath), as it is on
+# sys.path when the scripts run as `python examples/reproduce.py`; inserted here too so the tests
+# also run from a checkout or runner without that setting.
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 import reproduce
-from results_tools import EvalPoint, summarise, wilson_interval
+from results_tools import (
+    EvalPoint,
+    is_plateau,
+    markdown_table,
+    parse_train_log,
+    read_eval_info,
+    summarise,
+    train_hours,
+    wilson_interval,
+)
+
+FAST = ["--device", "cpu", "--video-backend", "pyav"]  # skip probing torch/torchcodec in most tests
 
 
 def test_wilson_interval_matches_reference_values() -> None:
@@ -22,124 +38,402 @@ def test_wilson_interval_matches_reference_values() -> None:
         wilson_interval(0, 0)
 
 
-def test_summarise_reports_best_and_final_with_ties_to_the_earlier_step(tmp_path: Path) -> None:
-    pts = [EvalPoint(s, 50, k, tmp_path / f"{s}.json") for s, k in [(1500, 30), (500, 10), (1000, 30)]]
-    r = summarise(pts, {})
-    assert (r["best"], r["best_step"], r["final"]) == (60.0, 1000, 60.0)
-    assert r["curve"] == [[500, 20.0], [1000, 60.0], [1500, 60.0]]
-    assert r["ci95_best"] == list(wilson_interval(30, 50))
+def _pts(tmp_path: Path, rates: dict[int, int], n: int = 50, seed: int = 100_000) -> list[EvalPoint]:
+    return [EvalPoint(s, n, k, tmp_path / f"{s}.json", seed) for s, k in rates.items()]
+
+
+def test_summarise_selects_on_validation_and_reports_test_seeds(tmp_path: Path) -> None:
+    val = _pts(tmp_path, {1500: 30, 500: 10, 1000: 30})  # 1000 and 1500 tie: the earlier step wins
+    tests = {p.step: p for p in _pts(tmp_path, {1000: 70, 1500: 64}, n=100, seed=200_000)}
+    r = summarise(val, {"extra": 1}, tests, prior={}, final_step=1500, hours_at_step={500: 0.25})
+    assert (r["best"], r["best_step"], r["final"], r["extra"]) == (60.0, 1000, 60.0, 1)
+    assert r["curve"][0] == {
+        "step": 500,
+        "pc_success": 20.0,
+        "n_episodes": 50,
+        "seeds": "100000..100049",
+        "train_hours": 0.25,
+    }
+    assert [c["step"] for c in r["curve"]] == [500, 1000, 1500] and "train_hours" not in r["curve"][1]
+    assert r["selection"] == {"validation_seeds": "100000..100049", "best_step": 1000}
+    best, final = r["test"]["best"], r["test"]["final"]
+    assert (best["step"], best["seeds"], best["n_episodes"], best["pc_success"]) == (
+        1000,
+        "200000..200099",
+        100,
+        70.0,
+    )
+    assert best["ci95"] == list(wilson_interval(70, 100)) and final["pc_success"] == 64.0
+    assert r["test_latent_prior"] == {"best": None, "final": None}  # asked for, not run yet
+    assert "test_latent_prior" not in summarise(val, {})
+    assert summarise(val, {})["test"] == {"best": None, "final": None}
     with pytest.raises(ValueError, match="no evaluated checkpoints"):
         summarise([], {})
 
 
-def _fake_run(runs: Path, task: str, pol: str, rates: dict[int, int], steps: int) -> None:
+@pytest.mark.parametrize(
+    ("rates", "expected"),
+    [
+        ({1: 10, 2: 12, 3: 11}, True),  # 20, 24, 22 % of 50: the intervals overlap
+        ({1: 5, 2: 25, 3: 45}, False),  # still climbing
+        ({1: 10, 2: 11}, False),  # too few checkpoints to tell
+        ({1: 0, 2: 48}, True),  # 96 % >= 95 %
+        ({1: 0, 2: 0, 3: 10, 4: 11, 5: 10}, True),  # only the last three count
+    ],
+)
+def test_plateau_is_three_overlapping_intervals_or_95_percent(
+    tmp_path: Path, rates: dict[int, int], expected: bool
+) -> None:
+    assert is_plateau(_pts(tmp_path, rates)) is expected
+
+
+LOG = (
+    "INFO 2026-12-14 10:00:00 ot_train.py:272 {'batch_size': 8,\n 'steps': 300}\n"
+    "Training:   0%|  | 0/300 [00:00<?, ?step/s]INFO 2026-12-14 10:00:01 ot_train.py:597 Start offline training\n"
+    "Training:  16%|  | 50/300 [00:18<05:45]\rINFO 2026-12-14 10:06:00 ot_train.py:641 step:50 smpl:400 loss:9\n"
+    "INFO 2026-12-14 10:12:00 ot_train.py:641 step:100 smpl:800 loss:5\n"
+    "INFO 2026-12-14 10:12:01 ot_train.py:687 Checkpoint policy after step 100\n"
+    "INFO 2026-12-14 10:18:00 ot_train.py:641 step:150 smpl:1K loss:4\n"
+    # interrupted here; resumed from step 100 the next day, appending to the same log
+    "INFO 2026-12-15 09:00:00 ot_train.py:597 Start offline training on a fixed dataset\n"
+    "INFO 2026-12-15 09:30:00 ot_train.py:641 step:150 smpl:1K loss:4\n"
+    "INFO 2026-12-15 10:00:00 ot_train.py:641 step:200 smpl:2K loss:3\n"
+    "INFO 2026-12-15 10:00:02 ot_train.py:687 Checkpoint policy after step 200\n"
+)
+
+
+def test_train_hours_sums_sessions_between_their_first_and_last_step_lines(tmp_path: Path) -> None:
+    sessions = parse_train_log(LOG)
+    assert [s.hours for s in sessions] == [0.2, 0.5]  # 10:06-10:18 and 09:30-10:00
+    (tmp_path / "ghcbc.train.log").write_text(LOG)
+    total, at_step = train_hours([tmp_path / "ghcbc.train.log", tmp_path / "absent.log"])
+    assert total == pytest.approx(0.7)
+    # Step 100 at 10:12 (0.1 h in); step 200 at the end of session 2, clipped to its last step line.
+    assert at_step == {100: pytest.approx(0.1, abs=1e-3), 200: pytest.approx(0.7)}
+    assert train_hours([tmp_path / "absent.log"]) == (None, {})
+
+
+def _eval(path: Path, n: int, k: int, failures: dict[str, int] | None = None) -> None:
+    path.mkdir(parents=True)
+    info: dict = {
+        "overall": {"pc_success": 100 * k / n, "n_episodes": n},
+        "per_task": [{"metrics": {"successes": [True] * k + [False] * (n - k)}}],
+    }
+    if failures is not None:
+        info["ghcbc_outcomes"] = {"failures": failures, "episodes": []}
+    (path / "eval_info.json").write_text(json.dumps(info))
+
+
+def test_read_eval_info_counts_successes_and_failure_categories(tmp_path: Path) -> None:
+    _eval(tmp_path / "a", 20, 7, {"wrong_box": 9, "timeout": 4})
+    p = read_eval_info(tmp_path / "a" / "eval_info.json", 1000, seed=100_000)
+    assert (p.n_success, p.seeds, p.failures) == (7, "100000..100019", {"wrong_box": 9, "timeout": 4})
+    _eval(tmp_path / "b", 20, 7)  # evaluated before failure categories existed
+    assert read_eval_info(tmp_path / "b" / "eval_info.json", 1000).failures == {}
+
+
+def _fake_run(
+    runs: Path,
+    task: str,
+    pol: str,
+    val: dict[int, int],
+    steps: int,
+    tests: dict[int, int] | None = None,
+    prior: dict[int, int] | None = None,
+    n_val: int = 20,
+    backbone: str = "small_cnn",
+) -> Path:
+    """A run tree as reproduce.py and lerobot-train/-eval leave it (no weights, fabricated evals)."""
     run = runs / task / pol
-    for step, n_success in rates.items():
-        (run / "eval" / f"{step:06d}").mkdir(parents=True)
-        overall = {"pc_success": 100 * n_success / 50, "n_episodes": 50}
-        (run / "eval" / f"{step:06d}" / "eval_info.json").write_text(json.dumps({"overall": overall}))
+    config = {
+        "type": "act" if pol == "act" else "ghcbc",
+        "vision_backbone": backbone,
+        "pretrained_backbone_weights": None,
+        "input_features": {
+            "observation.state": {"type": "STATE", "shape": [8]},
+            "observation.images.wrist": {"type": "VISUAL", "shape": [3, 120, 160]},
+        },
+    }
+    for step in val:
+        model = run / "checkpoints" / f"{step:06d}" / "pretrained_model"
+        model.mkdir(parents=True)
+        (model / "model.safetensors").write_bytes(b"")
+        (model / "config.json").write_text(json.dumps(config))
+    for step, k in val.items():
+        _eval(run / "eval" / f"{step:06d}", n_val, k, {"timeout": n_val - k})
+    for sub, evals in (("test", tests), ("test_prior", prior)):
+        for step, k in (evals or {}).items():
+            _eval(run / sub / f"{step:06d}", 100, k, {"wrong_box": 100 - k} if sub == "test" else None)
     last = run / "checkpoints" / "last"
     (last / "training_state").mkdir(parents=True)
     (last / "training_state" / "training_step.json").write_text(json.dumps({"step": steps}))
     (last / "pretrained_model").mkdir()
     cfg = {"steps": steps, "batch_size": 8, "save_freq": 500, "num_workers": 1}
     (last / "pretrained_model" / "train_config.json").write_text(json.dumps(cfg))
+    return run
 
 
-def test_collect_writes_the_summary_schema_table_and_plot(tmp_path: Path) -> None:
+def _dirs(tmp_path: Path) -> tuple[Path, Path, Path, list[str]]:
     runs, data, results = tmp_path / "runs", tmp_path / "data", tmp_path / "results"
     for space in ("ee_pose", "joint"):
         (data / f"sort_{space}" / "meta").mkdir(parents=True)
         (data / f"sort_{space}" / "meta" / "info.json").write_text(json.dumps({"total_episodes": 50}))
-    _fake_run(runs, "sort", "ghcbc", {500: 10, 1000: 25, 1500: 40}, 1500)
-    _fake_run(runs, "sort", "act", {500: 5, 1000: 30, 1500: 20}, 1500)
-    _fake_run(runs, "sort", "row2", {1000: 15}, 1000)
-    video = runs / "sort" / "ghcbc" / "eval" / "001500" / "videos" / "ghcbc_sawyer_0" / "eval_episode_0.mp4"
+    return (
+        runs,
+        data,
+        results,
+        ["--runs-dir", str(runs), "--data-dir", str(data), "--results-dir", str(results)],
+    )
+
+
+def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> None:
+    runs, _, results, paths = _dirs(tmp_path)
+    g_run = _fake_run(
+        runs, "sort", "ghcbc", {500: 12, 1000: 15, 1500: 15}, 1500, {1000: 90, 1500: 86}, {1000: 40}
+    )
+    (runs / "sort" / "ghcbc.train.log").write_text(
+        LOG.replace("step 100", "step 500").replace("step 200", "step 1500")
+    )
+    _fake_run(runs, "sort", "act", {500: 2, 1000: 12, 1500: 8}, 1500, {1000: 55, 1500: 40})
+    _fake_run(runs, "sort", "row1", {500: 6, 1000: 13, 1500: 14}, 1500, {1500: 70})
+    _fake_run(runs, "sort", "row2", {1000: 3}, 1000)
+    (results).mkdir()
+    (results / "blind_floor.json").write_text(
+        json.dumps({"sort": {"pc_success": 4.0, "n_episodes": 100, "seed": 200000, "successes": [True] * 4 + [False] * 96,
+                             "failures": {"wrong_box": 50}, "dataset": "data/sort_ee_pose"}})
+    )  # fmt: skip
+    video = g_run / "test" / "001000" / "videos" / "ghcbc_sawyer_0" / "eval_episode_0.mp4"
     video.parent.mkdir(parents=True)
     video.write_bytes(b"not really an mp4")
     stale = results / "eval" / "basketball" / "act" / "003000.json"  # from a run no longer on disk
     stale.parent.mkdir(parents=True)
     stale.write_text("{}")
-    argv = ["collect", "--tasks", "sort", "--policies", "ghcbc", "act", "row2"]
-    reproduce.main([*argv, "--runs-dir", str(runs), "--data-dir", str(data), "--results-dir", str(results)])
+    reproduce.main(["collect", "--tasks", "sort", *FAST, *paths])
 
     summary = json.loads((results / "summary.json").read_text())
-    g, a, r2 = summary["sort"]["ghcbc"], summary["sort"]["act"], summary["sort"]["row2"]
-    required = {"best", "final", "ci95_best", "n_episodes", "train_steps", "batch_size", "n_demos"}
-    assert required | {"eval_seeds", "command", "date"} <= g.keys()
-    assert (g["best"], g["final"], g["train_steps"], g["n_demos"]) == (80.0, 80.0, 1500, 50)
-    assert (a["best"], a["best_step"], a["final"]) == (60.0, 1000, 40.0)
-    assert g["eval_seeds"] == "100000..100049"
-    # The recorded command is the one a user types: same steps/batch, the run's own output dir.
-    assert g["command"].startswith("lerobot-train ") and "--steps=1500" in g["command"]
-    assert "--policy.type=act" in a["command"] and "sort_joint" in a["command"]
-    assert "--policy.pose_input=joint" in r2["command"] and r2["train_steps"] == 1000
+    g, a, r1 = summary["sort"]["ghcbc"], summary["sort"]["act"], summary["sort"]["row1"]
+    assert {
+        "best",
+        "final",
+        "ci95_best",
+        "n_episodes",
+        "train_steps",
+        "batch_size",
+        "n_demos",
+        "command",
+    } <= g.keys()
+    assert g["curve"][1] == {"step": 1000, "pc_success": 75.0, "n_episodes": 20, "seeds": "100000..100019"}
+    assert g["selection"] == {"validation_seeds": "100000..100019", "best_step": 1000}  # tie -> earlier
+    assert g["test"]["best"]["pc_success"] == 90.0 and g["test"]["final"]["step"] == 1500
+    assert g["test"]["best"]["eval_info"].endswith("results/test/sort/ghcbc/001000.json")
+    assert g["test_latent_prior"]["best"]["pc_success"] == 40.0 and g["test_latent_prior"]["final"] is None
+    assert "test_latent_prior" not in a
+    assert g["plateau"] is True and a["plateau"] is False  # act: 10 % then 60 %: the intervals do not meet
+    assert g["train_hours"] == pytest.approx(0.7) and g["curve"][0]["train_hours"] == pytest.approx(
+        0.1, abs=1e-3
+    )
+    assert (g["image_shape"], g["backbone"]) == ([3, 120, 160], "small_cnn")
+    assert g["failures"] == {"wrong_box": 10} and g["failures_from"] == "test, step 1000"
+    assert (
+        r1["test"]["best"] == r1["test"]["final"] and r1["test"]["final"]["pc_success"] == 70.0
+    )  # best == final
+    assert g["blind_floor"]["pc_success"] == 4.0 and g["blind_floor"]["ci95"] == list(wilson_interval(4, 100))
+    assert "--policy.pose_input=joint" in r1["command"] and "sort_joint" in r1["command"]
+    assert "--policy.type=act" in a["command"] and "--steps=1500" in a["command"]
 
     table = (results / "table.md").read_text()
-    assert "| sort | 80 | 60 | 80 | 40 |" in table  # headline: GHCBC vs ACT, best and final
-    assert "Mean GHCBC − ACT over 1 task(s): +20.0 points (best), +40.0 points (final)" in table
-    # Ablation read at the common step (1000): ghcbc 50, act 60, row2 30.
-    assert "| 1 (act) | joint | joint | CVAE (LeRobot ACT) | 60 | 40 | 60 | 1500 | 70 |" in table
-    assert "| 2 (row2) | joint | EE | CVAE | 30 | 30 | 30 | 1000 | 74 |" in table
-    assert "| 7 (ghcbc) |" in table and "| 50 | 1500 | 96 |" in table
+    # Headline from the test fields: GHCBC 90 vs ACT 55 and row 1 70; the gap is to the stronger (row 1).
+    assert (
+        "| sort | 90 (83–94) | 55 (45–64) | 70 (60–78) | +20 (vs row 1) | 86 | 40 | 70 | 40 | 4 | 1500 / 1500 / 1500 |"
+        in table
+    )
+    assert "paper protocol" in table and "| 75 / 60 / 70 | 96 / 70 |" in table
+    assert (
+        "Mean GHCBC − stronger baseline over 1 task(s), final checkpoint, test seeds: +16.0 points." in table
+    )
+    assert "| 2 (row2) | joint | EE | CVAE | n/a | n/a |" in table
+    assert "| sort | ghcbc | test, step 1000 | wrong_box 10 (10 %) |" in table
+    assert "| sort | blind floor | 100 ep. from seed 200000 | wrong_box 50 (50 %) |" in table
     assert (results / "sort_success_vs_step.png").stat().st_size > 1000
-    # Collecting with a narrower --tasks/--policies must not drop results already on disk.
-    reproduce.main(["collect", "--tasks", "push_button", "--policies", "act", "--runs-dir", str(runs),
-                    "--data-dir", str(data), "--results-dir", str(results)])  # fmt: skip
-    again = json.loads((results / "summary.json").read_text())
-    assert {n: r["best"] for n, r in again["sort"].items()} == {"ghcbc": 80.0, "act": 60.0, "row2": 30.0}
     # Every number is backed by a copy of its eval_info.json inside results/.
-    copied = results / "eval" / "sort" / "act" / "001000.json"
-    assert json.loads(copied.read_text())["overall"]["pc_success"] == 60.0
-    assert (results / "videos" / "sort_ghcbc_step1500.mp4").read_bytes() == b"not really an mp4"
-    assert g["video"].endswith("results/videos/sort_ghcbc_step1500.mp4") and "video" not in a
-    assert not stale.exists()
-    assert len(a["eval_info"]) == 3 and a["eval_info"][1].endswith("results/eval/sort/act/001000.json")
+    assert (
+        json.loads((results / "eval" / "sort" / "act" / "001000.json").read_text())["overall"]["pc_success"]
+        == 60.0
+    )
+    assert (results / "test_prior" / "sort" / "ghcbc" / "001000.json").exists()
+    assert (results / "videos" / "sort_ghcbc_test_step1000.mp4").read_bytes() == b"not really an mp4"
+    assert not stale.exists() and (results / "blind_floor.json").exists()
+    # Collecting with a narrower --tasks/--policies must not drop results already on disk.
+    reproduce.main(["collect", "--tasks", "push_button", "--policies", "act", *FAST, *paths])
+    again = json.loads((results / "summary.json").read_text())
+    assert set(again["sort"]) == {"ghcbc", "act", "row1", "row2"}
 
 
-def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
-    reproduce.main(["collect", "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")])
-    assert not (tmp_path / "res").exists()
+def test_tables_read_old_summary_entries_as_not_available() -> None:
+    old = {"best": 82.0, "best_step": 2500, "final": 82.0, "final_step": 2500, "ci95_best": [69.2, 90.2],
+           "ci95_final": [69.2, 90.2], "n_episodes": 50, "curve": [[500, 10.0], [2500, 82.0]],
+           "train_steps": 2500, "batch_size": 8, "n_demos": 50}  # fmt: skip
+    table = markdown_table({"push_button": {"ghcbc": old, "act": {**old, "best": 100.0}}})
+    assert "| push_button | n/a | n/a | n/a | n/a | n/a |" in table
+    assert "Mean GHCBC − stronger baseline, best-by-validation checkpoint: n/a" in table
+    assert "| 82 / 100 / – |" in table  # the paper protocol's numbers stay readable beside
+    assert "| push_button | ghcbc | n/a | n/a | 82 (69–90) | 2500 |" in table
 
 
-def test_train_dry_run_uses_equal_budgets_and_the_matching_datasets(
+def _commands(capsys: pytest.CaptureFixture) -> list[str]:
+    return [line[2:] for line in capsys.readouterr().out.splitlines() if line.startswith("+ ")]
+
+
+def test_train_dry_run_uses_equal_budgets_devices_and_the_matching_datasets(
+    tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(reproduce, "GHCBC_PRESET", "tiny")  # the lead switches presets here
+    argv = ["train", "--tasks", "basketball", "--steps", "700", "--batch-size", "4", "--dry-run"]
+    reproduce.main([*argv, "--device", "cuda", "--video-backend", "torchcodec", "--runs-dir", str(tmp_path)])
+    cmds = _commands(capsys)
+    assert len(cmds) == 3  # ghcbc, act, row1 on every task; ablation rows are sorting-only
+    ghcbc, act, row1 = cmds
+    for c in cmds:
+        assert "--steps=700" in c and "--batch_size=4" in c and "--save_freq=70" in c  # 10 % of the run
+        assert "--policy.device=cuda" in c and "--dataset.video_backend=torchcodec" in c
+    assert (
+        "--policy.type=ghcbc" in ghcbc and "basketball_ee_pose" in ghcbc and "--policy.dim_model=32" in ghcbc
+    )
+    assert "--policy.type=act" in act and "basketball_joint" in act and "--policy.dim_model=256" in act
+    assert "--policy.type=ghcbc" in row1 and "basketball_joint" in row1 and "--policy.dim_model=32" in row1
+    assert "--policy.pose_input=joint --policy.latent=cvae --policy.ee_pose_key=null" in row1
+
+
+def test_paper_preset_keeps_imagenet_weights_unless_told_none(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
-    argv = ["train", "--tasks", "basketball", "--steps", "700", "--batch-size", "4", "--dry-run"]
-    reproduce.main([*argv, "--runs-dir", str(tmp_path / "runs")])
-    cmds = [line for line in capsys.readouterr().out.splitlines() if line.startswith("+ ")]
-    assert len(cmds) == 2  # ghcbc and act; ablation rows are sorting-only
-    ghcbc, act = (c for c in cmds)
-    for c in (ghcbc, act):
-        assert "--steps=700" in c and "--batch_size=4" in c
-    assert "--policy.type=ghcbc" in ghcbc and "basketball_ee_pose" in ghcbc
-    assert "--policy.type=act" in act and "basketball_joint" in act
+    base = ["train", "--tasks", "sort", "--policies", "ghcbc", "act", "--preset", "paper", "--dry-run", *FAST]
+    reproduce.main([*base, "--runs-dir", str(tmp_path)])
+    ghcbc, _act = _commands(capsys)
+    assert "pretrained_backbone_weights" not in ghcbc  # GHCBCConfig's paper default: "DEFAULT"
+    reproduce.main([*base, "--pretrained-weights", "none", "--runs-dir", str(tmp_path)])
+    for c in _commands(capsys):
+        assert c.count("--policy.pretrained_backbone_weights=") == 1 and "weights=null" in c
 
 
-@pytest.mark.parametrize("flag", ["--steps", "--eval-episodes", "--batch-size"])
+def test_train_resumes_on_this_machines_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    _fake_run(tmp_path, "sort", "ghcbc", {500: 1}, 500)
+    argv = ["train", "--tasks", "sort", "--policies", "ghcbc", "--steps", "5000", "--dry-run"]
+    reproduce.main([*argv, "--device", "mps", "--video-backend", "pyav", "--runs-dir", str(tmp_path)])
+    (cmd,) = _commands(capsys)
+    assert "--resume=true" in cmd and "checkpoints/last/pretrained_model/train_config.json" in cmd
+    assert "--steps=5000 --save_freq=500 --policy.device=mps --dataset.video_backend=pyav" in cmd
+
+
+def test_defaults_pick_the_best_device_and_decoder(monkeypatch: pytest.MonkeyPatch) -> None:
+    import lerobot_ghcbc.datasets.video as video
+    import lerobot_ghcbc.device as device
+
+    monkeypatch.setattr(device, "best_device", lambda: "cuda")
+    monkeypatch.setattr(video, "best_video_backend", lambda: "torchcodec")
+    a = reproduce.parse_args(["train", "--steps", "95"])
+    assert (a.device, a.video_backend, a.save_freq, a.val_episodes, a.test_episodes) == (
+        "cuda",
+        "torchcodec",
+        9,
+        20,
+        100,
+    )
+
+
+@pytest.mark.parametrize(
+    "flag", ["--steps", "--val-episodes", "--test-episodes", "--batch-size", "--save-freq"]
+)
 def test_bad_budgets_are_refused_by_name(flag: str, capsys: pytest.CaptureFixture) -> None:
     with pytest.raises(SystemExit):
-        reproduce.parse_args(["train", flag, "0"])
+        reproduce.parse_args(["train", flag, "0", *FAST])
     assert f"{flag} must be > 0, got 0" in capsys.readouterr().err
 
 
-def test_evaluate_selects_checkpoints_and_skips_finished_ones(
+def test_evaluate_validates_every_checkpoint_and_skips_finished_ones(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
-    runs = tmp_path / "runs"
-    for step in (500, 1000, 1500):
-        model = runs / "sort" / "act" / "checkpoints" / f"{step:06d}" / "pretrained_model"
-        model.mkdir(parents=True)
-        (model / "model.safetensors").write_bytes(b"")
-    (runs / "sort" / "act" / "eval" / "001500").mkdir(parents=True)
-    (runs / "sort" / "act" / "eval" / "001500" / "eval_info.json").write_text("{}")
-    base = ["evaluate", "--tasks", "sort", "--policies", "act", "--runs-dir", str(runs), "--dry-run"]
+    run = _fake_run(tmp_path, "sort", "act", {500: 1, 1000: 2, 1500: 3}, 1500)
+    for step in (500, 1000):
+        shutil.rmtree(run / "eval" / f"{step:06d}")
+    (run / "eval" / "000500.partial").mkdir()  # an interrupted evaluation is redone, not counted
+    base = [
+        "evaluate",
+        "--tasks",
+        "sort",
+        "--policies",
+        "act",
+        "--runs-dir",
+        str(tmp_path),
+        "--dry-run",
+        *FAST,
+    ]
 
     reproduce.main(base)
-    cmds = [c for c in capsys.readouterr().out.splitlines() if c.startswith("+ ")]
+    cmds = _commands(capsys)
     assert [("000500" in c, "001000" in c) for c in cmds] == [(True, False), (False, True)]  # 1500 is done
-    assert all("--env.action_space=joint" in c and "--seed=100000" in c for c in cmds)
+    assert all(
+        "--env.action_space=joint" in c and "--seed=100000" in c and "--eval.n_episodes=20" in c for c in cmds
+    )
 
-    reproduce.main([*base, "--eval-steps", "1000"])
-    cmds = [c for c in capsys.readouterr().out.splitlines() if c.startswith("+ ")]
-    assert len(cmds) == 1 and "checkpoints/001000/pretrained_model" in cmds[0]
+    reproduce.main([*base, "--eval-steps", "1000", "--val-episodes", "30"])
+    (cmd,) = _commands(capsys)
+    assert "checkpoints/001000/pretrained_model" in cmd and "--eval.n_episodes=30" in cmd
+
+
+def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    _fake_run(tmp_path, "sort", "ghcbc", {500: 4, 1000: 15, 1500: 15, 2000: 9}, 2000, tests={1000: 80})
+    _fake_run(tmp_path, "sort", "row1", {500: 4, 1000: 20}, 1000)
+    _fake_run(tmp_path, "sort", "act", {500: 4}, 500)
+    (
+        tmp_path / "sort" / "act" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    ).write_text(json.dumps({"steps": 3000}))  # act is still training
+    base = ["test", "--tasks", "sort", "--runs-dir", str(tmp_path), "--dry-run", *FAST]
+    reproduce.main(base)
+    out = capsys.readouterr().out
+    cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
+    # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; its z=0 run and both runs of the final
+    # checkpoint (2000) remain. row1: best == final == 1000, once (plain). act: unfinished, skipped.
+    where = [
+        (c.split("--output_dir=")[1].split()[0].split(str(tmp_path))[1], "latent_prior" in c) for c in cmds
+    ]
+    assert where == [
+        ("/sort/ghcbc/test_prior/001000.partial", True),
+        ("/sort/ghcbc/test/002000.partial", False),
+        ("/sort/ghcbc/test_prior/002000.partial", True),
+        ("/sort/row1/test/001000.partial", False),
+    ]
+    assert all("--seed=200000" in c and "--eval.n_episodes=100" in c for c in cmds)
+    assert "--env.action_space=joint" in cmds[-1] and "sort/act: training not finished" in out.replace(
+        str(tmp_path), ""
+    )
+    reproduce.main([*base, "--policies", "act", "--test-unfinished"])
+    (cmd,) = _commands(capsys)
+    assert "/sort/act/test/000500.partial" in cmd
+
+
+def test_blind_floor_stage_runs_the_packaged_command_once_per_task(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    if not reproduce.blind_floor_available():
+        pytest.skip("lerobot_ghcbc.evaluation.blind_floor is not in this checkout")
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "blind_floor.json").write_text(json.dumps({"sort": {"seed": 200000, "n_episodes": 100}}))
+    reproduce.main(
+        ["blind-floor", "--results-dir", str(results), "--data-dir", str(tmp_path), "--dry-run", *FAST]
+    )
+    cmds = _commands(capsys)
+    assert (
+        len(cmds) == 2 and "--task=push_button" in cmds[0] and "--task=basketball" in cmds[1]
+    )  # sort is done
+    assert "push_button_ee_pose" in cmds[0] and "--seed=200000" in cmds[0] and "--n-episodes=100" in cmds[0]
+
+
+def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
+    reproduce.main(
+        ["collect", *FAST, "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")]
+    )
+    assert not (tmp_path / "res").exists()
