@@ -1,52 +1,46 @@
 """Processor step that normalises the reference poses a_ref, p_ref like a_t, p_t.
 
-The annotations (``ghcbc.reference_state`` ...) are not ``observation.*`` keys, so LeRobot's
-``batch_to_transition`` would drop them before any step runs; importing this module adds them to
-the complementary-data keys that it carries through (in every pipeline, including ones loaded
-with ``from_pretrained``, whose converters we cannot choose). The step then normalises them with
-the statistics of the pose they reference, so that Δ = normalised pose − normalised reference.
+The annotations (``ghcbc.reference_state`` ...) travel as complementary data (see
+:mod:`lerobot_ghcbc.policy.lerobot_compat`, which importing this module applies). The step is
+LeRobot's public ``NormalizerProcessorStep`` holding the statistics of the pose each reference
+points to, applied to the references through its observation path, so Δ = normalised pose −
+normalised reference. Its saved form (config and statistics) is the normaliser's own.
 """
 
 from dataclasses import dataclass
 
-import torch
 from lerobot.configs.types import PipelineFeatureType, PolicyFeature
-from lerobot.lerobot_types import EnvTransition, TransitionKey
-from lerobot.processor import converters
-from lerobot.processor.normalize_processor import _NormalizationMixin
-from lerobot.processor.pipeline import ProcessorStep, ProcessorStepRegistry
+from lerobot.processor import (
+    EnvTransition,
+    NormalizerProcessorStep,
+    ProcessorStepRegistry,
+    TransitionKey,
+    create_transition,
+)
 
 from lerobot_ghcbc.constants import REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
+from lerobot_ghcbc.policy.lerobot_compat import carry_complementary_keys
 
 ANNOTATION_KEYS = (REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE)
 
-
-def carry_annotation_keys(keys: tuple[str, ...] = ANNOTATION_KEYS) -> None:
-    """Make LeRobot's batch <-> transition converters keep ``keys`` as complementary data."""
-    missing = tuple(key for key in keys if key not in converters._COMPLEMENTARY_KEYS)
-    converters._COMPLEMENTARY_KEYS = (*converters._COMPLEMENTARY_KEYS, *missing)
-
-
-carry_annotation_keys()
+carry_complementary_keys(ANNOTATION_KEYS)
 
 
 @dataclass
 @ProcessorStepRegistry.register(name="ghcbc_reference_normalizer")
-class ReferencePoseNormalizerStep(_NormalizationMixin, ProcessorStep):
+class ReferencePoseNormalizerStep(NormalizerProcessorStep):
     """Normalise complementary-data reference poses; ``features``/``stats`` are keyed by the
     annotation key and hold the statistics of the referenced pose (saved with the pipeline).
     Keys absent from a transition (inference) are skipped."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
         data = transition.get(TransitionKey.COMPLEMENTARY_DATA)
-        if not data:
+        present = {key: data[key] for key in self.features if data and key in data}
+        if not present:
             return transition
-        data = dict(data)
-        for key, feature in self.features.items():
-            if key in data:
-                data[key] = self._apply_transform(torch.as_tensor(data[key]), key, feature.type)
+        normalised = super().__call__(create_transition(observation=present))[TransitionKey.OBSERVATION]
         new_transition = transition.copy()
-        new_transition[TransitionKey.COMPLEMENTARY_DATA] = data
+        new_transition[TransitionKey.COMPLEMENTARY_DATA] = {**data, **normalised}
         return new_transition
 
     def transform_features(
