@@ -116,6 +116,8 @@ def run(cmd: list[str], dry_run: bool, log: Path | None = None) -> None:
         "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
         "HF_HUB_OFFLINE": "1",
         "WANDB_MODE": "disabled",
+        # One bar per long job: tqdm hides bars that end within 30 s (lerobot-eval's per-rollout ones).
+        "TQDM_DELAY": os.environ.get("TQDM_DELAY", "30"),
     }
     if log is None:
         subprocess.run(cmd, check=True, env=env)
