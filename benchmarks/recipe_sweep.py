@@ -46,31 +46,32 @@ N_CHECKPOINTS = 4
 # name -> what differs from the CPU preset (small CNN with GroupNorm, d 256, 120 x 160, lr 1e-4,
 # constant schedule, batch 8, 50 demos, cached history). `policy` act = LeRobot's ACT.
 VARIANTS: dict[str, dict] = {
-    "A_small_cnn": {"policy": "ghcbc", "steps": 2400},
-    "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 2400, "overrides": {"resize_shape": "[64,80]"}},
+    "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
+    "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
     "C_small_cnn_lr3e-4_cosine": {
         "policy": "ghcbc",
-        "steps": 2400,
+        "steps": 1600,
         "overrides": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4, "scheduler": "cosine"},
     },
-    "D_small_cnn_10demos": {"policy": "ghcbc", "steps": 2400, "episodes": 10},
-    "E_small_cnn_batch16": {"policy": "ghcbc", "steps": 1200, "batch_size": 16},
-    "F_resnet18_groupnorm": {"policy": "ghcbc", "steps": 1200, "overrides": {"vision_backbone": "resnet18"}},
+    "D_small_cnn_10demos": {"policy": "ghcbc", "steps": 1600, "episodes": 10},
+    "E_small_cnn_batch16": {"policy": "ghcbc", "steps": 800, "batch_size": 16},
+    "F_resnet18_groupnorm": {"policy": "ghcbc", "steps": 800, "overrides": {"vision_backbone": "resnet18"}},
     "G_resnet18_frozenbn": {
         "policy": "ghcbc",
-        "steps": 1200,
+        "steps": 800,
         "overrides": {"vision_backbone": "resnet18", "backbone_norm": "frozen_batch_norm"},
     },
-    "H_act_resnet18": {"policy": "act", "steps": 1200},
+    "H_act_resnet18": {"policy": "act", "steps": 800},
     "I_small_cnn_exact_history": {
         "policy": "ghcbc",
-        "steps": 2400,
+        "steps": 1600,
         "overrides": {"history_vision_mode": "exact"},
     },
+    "K_small_cnn_free_bits": {"policy": "ghcbc", "steps": 1600, "overrides": {"kl_free_nats": 0.1}},
     "J_row1_small_cnn": {
         "policy": "ghcbc",
         "space": "joint",
-        "steps": 2400,
+        "steps": 1600,
         "overrides": {"pose_input": "joint", "latent": "cvae", "ee_pose_key": "null"},
     },
 }
@@ -87,6 +88,7 @@ def env() -> dict[str, str]:
         "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
         "HF_HUB_OFFLINE": "1",
         "WANDB_MODE": "disabled",
+        "TQDM_DELAY": os.environ.get("TQDM_DELAY", "30"),
     }
 
 

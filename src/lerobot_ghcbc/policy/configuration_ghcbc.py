@@ -80,6 +80,9 @@ class GHCBCConfig(PreTrainedConfig):
         reference_state_key, reference_ee_pose_key, steps_since_toggle_key: per-frame annotations
             written by the recorder / ``lerobot-ghcbc-annotate`` (a_ref, p_ref, t − tau − 1).
         resize_shape: optional (H, W) resize of the image inside the policy (None: native size).
+        action_feature_names: the dataset's action channel names, filled in by LeRobot's
+            make_policy and saved in config.json, so ``lerobot-eval`` can tell an EE-pose
+            checkpoint from a joint one before the first episode.
 
     Ablations (paper Table 2 rows 2-7; row 1 is LeRobot's ACT):
         pose_input: "joint" (a_t token), "ee" (p_t token), "joint+ee" (both raw), "gcbc"
@@ -128,6 +131,11 @@ class GHCBCConfig(PreTrainedConfig):
 
     Loss and optimiser:
         reconstruction_loss: "l1" ([code], ACT) or "mse" (Algorithm 1). kl_weight: β (10).
+        kl_free_nats: "free bits" per latent dimension (0: the paper's plain β KL). With β = 10 the
+            HC posterior collapses to the prior within a few hundred steps (measured: no dimension
+            above 0.01 nats), so the history carries nothing; a dimension's KL below this many
+            nats costs nothing, which lets each dimension carry that much about the history
+            while β still bounds the rest (Kingma et al. 2016).
         optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
         scheduler: "constant" ([code], ACT) or "cosine" (LeRobot's cosine decay with warmup over
             the run, to a tenth of the learning rate).
@@ -152,6 +160,7 @@ class GHCBCConfig(PreTrainedConfig):
     reference_state_key: str = REFERENCE_STATE
     reference_ee_pose_key: str = REFERENCE_EE_POSE
     steps_since_toggle_key: str = STEPS_SINCE_TOGGLE
+    action_feature_names: list[str] | None = None
     resize_shape: tuple[int, int] | None = None
 
     pose_input: str = "gcbc"
@@ -185,6 +194,7 @@ class GHCBCConfig(PreTrainedConfig):
 
     reconstruction_loss: str = "l1"
     kl_weight: float = 10.0
+    kl_free_nats: float = 0.0
 
     optimizer_lr: float = 1e-5
     optimizer_weight_decay: float = 1e-4
@@ -251,6 +261,8 @@ class GHCBCConfig(PreTrainedConfig):
                 f"feature_cache_refresh_steps={self.feature_cache_refresh_steps} must be >= 1 training steps."
             )
         check_thresholds(self.gripper_close_threshold, self.gripper_open_threshold)
+        if self.kl_free_nats < 0:
+            raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")
         if self.vision_backbone == "small_cnn" and self.pretrained_backbone_weights == "DEFAULT":
             self.pretrained_backbone_weights = None  # it has no pretrained weights: DEFAULT is none
         self.backbone_norm = resolve_norm(self.backbone_norm, self.pretrained_backbone_weights)

@@ -173,6 +173,8 @@ class GHCBCPolicy(PreTrainedPolicy):
             kld = kld_per_dim.sum()
             loss_dict["kld_loss"] = kld.item()
             loss_dict["kld_active_dims"] = int((kld_per_dim > ACTIVE_LATENT_KL).sum())
+            if self.config.kl_free_nats > 0:  # free bits: no pressure below the allowance
+                kld = kld_per_dim.clamp_min(self.config.kl_free_nats).sum()
             loss = loss + self.config.kl_weight * kld
         return loss, loss_dict
 
