@@ -6,11 +6,12 @@ pytest.importorskip("mujoco")
 
 import gymnasium as gym
 import numpy as np
-from env_helpers import grasp_yaw, top_down_quat
 from gymnasium.utils.env_checker import check_env
 
 from lerobot_ghcbc.constants import ACTION_SPACES, GYM_NAMESPACE, TASKS
 from lerobot_ghcbc.envs.sawyer_env import HOME_EE_QUAT, HOME_Q, SawyerEnv
+from lerobot_ghcbc.experts.base import hand_yaw, nearest_equivalent_yaw, top_down_quat
+from lerobot_ghcbc.quaternion import quat_angle, quat_yaw
 
 
 @pytest.fixture
@@ -82,8 +83,7 @@ def test_ik_tracks_reachable_targets(make, offset, yaw_deg) -> None:
         _, _, _, _, info = env.step(np.r_[target_pos, target_quat, 0.0].astype(np.float32))
     pose = env.ee_pose()
     assert np.linalg.norm(pose[:3] - target_pos) < 0.005
-    angle = 2 * np.arccos(min(1.0, abs(float(np.dot(pose[3:], target_quat)))))
-    assert np.rad2deg(angle) < 3.0
+    assert np.rad2deg(quat_angle(pose[3:], target_quat)) < 3.0
     assert info["ik_position_error"] < 1e-3 and info["ik_rotation_error"] < np.deg2rad(1)
 
 
@@ -92,13 +92,17 @@ def test_ik_reports_unreachable_residual(make) -> None:
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.r_[1.1, 0.0, 0.9, top_down_quat(0.0), 0.0].astype(np.float32))
     assert info["ik_position_error"] > 0.05
-    assert np.all(info["joint_action"][:7] >= env.action_space.low[:0].min(initial=-10))
+    # The best effort the IK returns still respects the joint limits (those of the observed state).
+    limits = env.observation_space["agent_pos"]
+    assert np.all(info["joint_action"] >= limits.low) and np.all(info["joint_action"] <= limits.high)
 
 
 def _scripted_grasp_lift(env: SawyerEnv, seed: int) -> tuple[list[np.ndarray], np.ndarray]:
     env.reset(seed=seed)
     state = env.privileged_state()
-    block, quat = state["target_block_pos"], top_down_quat(grasp_yaw(state["target_block_quat"]))
+    # Fingers across the cube faces nearest the hand's yaw (a cube repeats every 90 degrees).
+    yaw = nearest_equivalent_yaw(quat_yaw(state["target_block_quat"]), hand_yaw(env.ee_pose()[3:]), np.pi / 2)
+    block, quat = state["target_block_pos"], top_down_quat(yaw)
     joint_actions: list[np.ndarray] = []
     for pos, grip, steps in (
         (block + np.array([0, 0, 0.12]), 0, 20),
