@@ -2,6 +2,9 @@
 
 from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE
 
+# Defined with the rest of the world's facts; re-exported for the CLIs and scripts that import them here.
+from lerobot_ghcbc.world import ACTION_SPACES, TASKS
+
 # LeRobot keys (after lerobot.envs.utils.preprocess_observation maps the env's dict).
 OBS_EE_POSE = "observation.ee_pose"
 WRIST_CAMERA = "wrist"
@@ -17,8 +20,6 @@ STEPS_SINCE_TOGGLE = "ghcbc.steps_since_toggle"  # t - tau(t) - 1 (history lengt
 # The Sawyer simulation.
 ENV_TYPE = "ghcbc_sawyer"
 GYM_NAMESPACE = "lerobot_ghcbc"
-TASKS = ("sort", "push_button", "basketball")
-ACTION_SPACES = ("ee_pose", "joint")
 
 __all__ = [
     "ACTION",

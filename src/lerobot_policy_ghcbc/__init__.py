@@ -1,3 +1,13 @@
-"""Discovery shim: LeRobot imports the distribution name `lerobot_policy_ghcbc` at CLI start-up."""
+"""Discovery shim: LeRobot imports the distribution name `lerobot_policy_ghcbc` at CLI start-up.
 
-from lerobot_ghcbc import *  # noqa: F403  (importing registers the policy, env config and gym ids)
+Importing it registers everything the CLIs need: the policy config ``ghcbc`` and, through
+``lerobot_ghcbc``, the env config ``ghcbc_sawyer`` and the gym ids.
+"""
+
+from lerobot_ghcbc import __version__
+from lerobot_ghcbc.datasets.video import quiet_torchcodec_fallback
+from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig  # registers --policy.type=ghcbc
+
+quiet_torchcodec_fallback()  # LeRobot imports plugins before it picks a default decoder
+
+__all__ = ["GHCBCConfig", "__version__"]

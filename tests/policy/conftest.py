@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 import torch
 from lerobot.datasets import LeRobotDataset
-from policy_helpers import make_dataset
+
+from tests.policy.policy_helpers import make_dataset
 
 
 @pytest.fixture(autouse=True)

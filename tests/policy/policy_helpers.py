@@ -78,8 +78,15 @@ def tiny_stats() -> dict[str, dict[str, np.ndarray]]:
 
 def episode_arrays(length: int, close_at: int, open_at: int | None, seed: int) -> dict[str, np.ndarray]:
     rng = np.random.default_rng(seed)
-    gripper = np.zeros(length, np.float32)
-    gripper[close_at : open_at if open_at is not None else length] = 1.0
+    # Non-binary commands that sit inside the 0.4-0.6 hysteresis band between the crossings: the
+    # toggles then depend on the exact unnormalisation before the thresholds (binary 0/1 commands
+    # would cross them even under a wrong scale or offset).
+    gripper = np.full(length, 0.45, np.float32)
+    gripper[close_at : open_at if open_at is not None else length] = 0.55
+    gripper[close_at] = 0.62
+    gripper[close_at - 2] = 0.55  # in the band while open: only a wrong unnormalisation closes here
+    if open_at is not None:
+        gripper[open_at] = 0.38
     state = rng.normal(size=(length, 8)).astype(np.float32)
     ee_pose = rng.normal(size=(length, 8)).astype(np.float32)
     action = rng.normal(size=(length, 8)).astype(np.float32)

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import pytest
 import torch
-from policy_helpers import tiny_config
 from torch import nn
 
 from lerobot_ghcbc.policy.backbones import build_backbone, resolve_norm
 from lerobot_ghcbc.policy.configuration_ghcbc import SUPPORTED_BACKBONES
+from tests.policy.policy_helpers import tiny_config
 
 
 @pytest.mark.parametrize("name", SUPPORTED_BACKBONES)

@@ -16,11 +16,11 @@ import torch
 from lerobot.policies.act.configuration_act import ACTConfig
 from lerobot.policies.act.modeling_act import ACTPolicy
 from lerobot.policies.factory import make_pre_post_processors
-from policy_helpers import TINY, policy_features, tiny_config, tiny_stats
 from safetensors.torch import load_file, save_file
 
 from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+from tests.policy.policy_helpers import TINY, policy_features, tiny_config, tiny_stats
 
 ARTIFACT = Path(__file__).parent / "artifacts" / "ghcbc_tiny_seed0.safetensors"
 REGENERATE = os.environ.get("GHCBC_REGENERATE_ARTIFACTS") == "1"

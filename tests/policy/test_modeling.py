@@ -3,17 +3,25 @@
 from __future__ import annotations
 
 import copy
+from types import SimpleNamespace
 
 import pytest
 import torch
 from lerobot.datasets import LeRobotDataset
-from policy_helpers import TINY, collate, dataset_config, delta_timestamps, policy_features, tiny_config
 
 from lerobot_ghcbc.constants import OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
 from lerobot_ghcbc.policy.backbones import weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
+from tests.policy.policy_helpers import (
+    TINY,
+    collate,
+    dataset_config,
+    delta_timestamps,
+    policy_features,
+    tiny_config,
+)
 
 # Paper Table 2 rows 2-7 (row 1 is LeRobot's ACT).
 TABLE2_ROWS = {
@@ -221,6 +229,16 @@ def test_missing_annotations_say_how_to_annotate(tiny_dataset):
         policy.forward(batch)
 
 
+def test_missing_annotations_fail_at_construction_with_the_annotated_root(tiny_dataset):
+    """lerobot-train builds the policy with the dataset's metadata: the check runs before step 1."""
+    config = dataset_config(tiny_dataset)
+    features = {k: v for k, v in tiny_dataset.meta.features.items() if k != REFERENCE_STATE}
+    meta = SimpleNamespace(features=features, root=tiny_dataset.root, stats=tiny_dataset.meta.stats)
+    root = str(tiny_dataset.root)
+    with pytest.raises(ValueError, match=f"--root {root}.*--dataset.root={root}_ghcbc"):
+        GHCBCPolicy(config, dataset_stats=meta.stats, dataset_meta=meta)
+
+
 @pytest.mark.parametrize(
     ("overrides", "message"),
     [
@@ -294,3 +312,27 @@ def test_cpu_preset():
     config = GHCBCConfig.cpu_preset(input_features=inputs, output_features=outputs)
     assert config.vision_backbone == "small_cnn" and config.history_vision_mode == "cached"
     assert config.chunk_size == 20 and config.history_length == 20
+
+
+def test_free_bits_leave_small_kl_unpenalised(tiny_dataset):
+    """kl_free_nats: a latent dimension below the allowance adds a constant, so no gradient pushes it
+    to the prior (the measured collapse of the HC latent at beta = 10)."""
+    torch.manual_seed(0)
+    config = dataset_config(tiny_dataset, dropout=0.0, kl_free_nats=5.0)
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config)
+    loss, parts = policy.forward(batch)
+    assert parts["kld_loss"] < 5.0  # every dimension is under its allowance here
+    expected = parts["reconstruction_loss"] + config.kl_weight * 5.0 * config.latent_dim
+    assert abs(float(loss) - expected) < 1e-4
+    # The KL term adds no gradient: beta 10 and beta 1000 give the same gradients.
+    grads = []
+    for beta in (10.0, 1000.0):
+        policy.config.kl_weight = beta
+        policy.zero_grad()
+        torch.manual_seed(1)
+        policy.forward(batch)[0].backward()
+        grads.append(policy.model.latent_output_proj.weight.grad.clone())
+    torch.testing.assert_close(grads[0], grads[1])
+    with pytest.raises(ValueError, match="kl_free_nats"):
+        dataset_config(tiny_dataset, kl_free_nats=-1.0)

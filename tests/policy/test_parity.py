@@ -6,11 +6,11 @@ from __future__ import annotations
 import pytest
 import torch
 from lerobot.datasets import LeRobotDataset
-from policy_helpers import collate, dataset_config, delta_timestamps
 
 from lerobot_ghcbc.constants import ACTION
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
+from tests.policy.policy_helpers import collate, dataset_config, delta_timestamps
 
 
 class TeacherForcing:
@@ -24,10 +24,14 @@ class TeacherForcing:
         return self.future[self.t].unsqueeze(0), (None, None)
 
 
-@pytest.mark.parametrize("latent", ["hcbc_actions_images", "hcbc_actions"])
-def test_inference_history_equals_training_history(tiny_dataset, latent):
-    config = dataset_config(tiny_dataset, latent=latent)
-    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats).eval()
+@pytest.mark.parametrize(
+    ("latent", "mode"),
+    [("hcbc_actions_images", "exact"), ("hcbc_actions_images", "cached"), ("hcbc_actions", "exact")],
+)
+def test_inference_history_equals_training_history(tiny_dataset, latent, mode):
+    config = dataset_config(tiny_dataset, latent=latent, history_vision_mode=mode)
+    meta = tiny_dataset.meta
+    policy = GHCBCPolicy(config, dataset_stats=meta.stats, dataset_meta=meta).eval()
     preprocessor, _ = make_ghcbc_pre_post_processors(config, tiny_dataset.meta.stats)
     root, repo_id = tiny_dataset.root, tiny_dataset.repo_id
     deltas = delta_timestamps(config, tiny_dataset)
@@ -40,6 +44,9 @@ def test_inference_history_equals_training_history(tiny_dataset, latent):
         stop = int(frames.meta.episodes["dataset_to_index"][episode])
         with torch.no_grad():
             batch = preprocessor(collate([windows[i] for i in range(start, stop)]))
+            if mode == "cached":  # a training pass writes every frame's feature into the cache
+                policy.train().build_training_inputs(batch)
+                policy.eval()
             training = policy.build_training_inputs(batch)
         future = batch[ACTION][:, k:]  # (T, chunk, A) normalised recorded actions u_t..u_{t+c-1}
 
@@ -54,6 +61,7 @@ def test_inference_history_equals_training_history(tiny_dataset, latent):
             policy.select_action(preprocessor(observation))
         del policy.model.forward
         captured = teacher.inputs
+        assert len(captured) == stop - start, "every step of the episode must be compared"
 
         valid = training["history_valid"]
         assert (~valid[1:].any(-1)).any(), "the episode must contain a toggle that empties the history"
@@ -64,3 +72,4 @@ def test_inference_history_equals_training_history(tiny_dataset, latent):
                 torch.testing.assert_close(f_infer[0], f_train[t])  # concat(Δa_t, a_t), concat(Δp_t, p_t)
             if latent == "hcbc_actions_images":
                 torch.testing.assert_close(inputs["history_vision"][0], training["history_vision"][t])
+                assert torch.equal(inputs["history_vision_valid"][0], training["history_vision_valid"][t])

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lerobot_ghcbc.constants import TASKS, WRIST_CAMERA
+from lerobot_ghcbc.constants import WRIST_CAMERA
+from lerobot_ghcbc.world import LIGHTINGS, TASKS
 
 
 def render_cells(task: str, seed: int, lighting: str) -> tuple[np.ndarray, np.ndarray, str]:
@@ -25,7 +26,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("docs/images/tasks.png"))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--lighting", choices=["default", "shadows"], default="default")
+    parser.add_argument("--lighting", choices=LIGHTINGS, default="default")
     args = parser.parse_args(argv)
 
     import matplotlib

@@ -13,7 +13,8 @@ import mink
 import mujoco
 import numpy as np
 
-ARM_JOINTS = tuple(f"right_j{i}" for i in range(7))
+from lerobot_ghcbc.world import MJCF_PACKAGE, ROBOT_XML
+
 TCP_SITE = "pinch"
 
 
@@ -29,7 +30,7 @@ class SawyerIK:
         rot_tol: float = np.deg2rad(0.3),
         posture_cost: float = 1e-4,
     ) -> None:
-        path = files("lerobot_ghcbc.sawyer_mjcf") / "sawyer.xml"
+        path = files(MJCF_PACKAGE) / ROBOT_XML
         self.model = mujoco.MjModel.from_xml_path(str(path))
         self.configuration = mink.Configuration(self.model)
         self.frame_task = mink.FrameTask(

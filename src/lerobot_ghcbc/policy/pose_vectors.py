@@ -7,58 +7,11 @@ holds the steps s with tau < s < t, so ``steps_since_toggle(t) = t - tau - 1`` (
 the first toggle, hence 0 at t = 0).
 """
 
-import numpy as np
 import torch
 
-from lerobot_ghcbc.constants import REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
-from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, toggle_steps
+from lerobot_ghcbc.segments import segment_annotations
 
-
-def segment_annotations(
-    gripper_command: np.ndarray,
-    state: np.ndarray,
-    ee_pose: np.ndarray | None,
-    close_threshold: float = DEFAULT_CLOSE_THRESHOLD,
-    open_threshold: float = DEFAULT_OPEN_THRESHOLD,
-) -> dict[str, np.ndarray]:
-    """Per-frame GHCBC annotations of one episode.
-
-    Args:
-        gripper_command: (T,) unnormalised gripper command u_t[gripper] executed at each step.
-        state: (T, Ds) joint pose a_t observed at each step.
-        ee_pose: (T, De) end-effector pose p_t, or None (then no ``REFERENCE_EE_POSE``).
-        close_threshold, open_threshold: the gripper hysteresis (paper Table 3: 0.6 / 0.4).
-    Returns:
-        float32 arrays keyed by the shared constants: ``REFERENCE_STATE`` (T, Ds) = a_ref,
-        ``REFERENCE_EE_POSE`` (T, De) = p_ref, ``STEPS_SINCE_TOGGLE`` (T, 1) = t - tau - 1.
-    """
-    gripper_command = np.asarray(gripper_command).reshape(-1)
-    state = np.asarray(state, dtype=np.float32)
-    n_steps = gripper_command.shape[0]
-    if state.ndim != 2 or state.shape[0] != n_steps:
-        raise ValueError(
-            f"state must have shape ({n_steps}, Ds) to match gripper_command; got {state.shape}."
-        )
-    if ee_pose is not None:
-        ee_pose = np.asarray(ee_pose, dtype=np.float32)
-        if ee_pose.ndim != 2 or ee_pose.shape[0] != n_steps:
-            raise ValueError(
-                f"ee_pose must have shape ({n_steps}, De) to match gripper_command; got {ee_pose.shape}."
-            )
-
-    # last_toggle[t] = tau(t), the last toggle step strictly before t, or -1 before any.
-    last_toggle = np.full(n_steps, -1, dtype=np.int64)
-    for tau in toggle_steps(gripper_command, close_threshold, open_threshold):
-        last_toggle[tau + 1 :] = tau
-    reference_step = np.maximum(last_toggle, 0)  # o_0 is the reference before the first toggle
-
-    annotations = {
-        REFERENCE_STATE: state[reference_step].astype(np.float32),
-        STEPS_SINCE_TOGGLE: (np.arange(n_steps) - last_toggle - 1).astype(np.float32)[:, None],
-    }
-    if ee_pose is not None:
-        annotations[REFERENCE_EE_POSE] = ee_pose[reference_step].astype(np.float32)
-    return annotations
+__all__ = ["pose_vector", "pose_vector_dim", "segment_annotations"]  # the rule lives in segments.py
 
 
 def pose_vector(pose: torch.Tensor, reference_pose: torch.Tensor, gripper_index: int | None) -> torch.Tensor:
