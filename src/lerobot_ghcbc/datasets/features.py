@@ -4,7 +4,6 @@ import numpy as np
 
 from lerobot_ghcbc.constants import (
     ACTION,
-    ACTION_SPACES,
     OBS_EE_POSE,
     OBS_STATE,
     OBS_WRIST_IMAGE,
@@ -12,18 +11,23 @@ from lerobot_ghcbc.constants import (
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
 )
-from lerobot_ghcbc.policy.pose_vectors import segment_annotations
+from lerobot_ghcbc.segments import segment_annotations
+from lerobot_ghcbc.world import (
+    ACTION_DIM,
+    ACTION_NAMES,
+    ACTION_SPACES,
+    EE_POSE_DIM,
+    EE_POSE_NAMES,
+    GRIPPER_INDEX,
+    STATE_DIM,
+    STATE_NAMES,
+    WRIST_IMAGE_SIZE,
+    check_choice,
+)
 
-JOINT_NAMES = tuple(f"right_j{i}" for i in range(7))
-STATE_NAMES = [*JOINT_NAMES, "gripper"]
-EE_POSE_NAMES = ["x", "y", "z", "qx", "qy", "qz", "qw", "gripper"]
-WRIST_SHAPE = (120, 160, 3)
-# Channel 7 of both action spaces is the gripper command (0 open, 1 closed).
-GRIPPER_ACTION_INDEX = 7
 
-
-def annotation_features(state_dim: int = 8, ee_pose_dim: int | None = 8) -> dict[str, dict]:
-    """Feature specs of the GHCBC annotations (see `lerobot_ghcbc.policy.pose_vectors`)."""
+def annotation_features(state_dim: int = STATE_DIM, ee_pose_dim: int | None = EE_POSE_DIM) -> dict[str, dict]:
+    """Feature specs of the GHCBC annotations (see `lerobot_ghcbc.segments`)."""
     features = {
         REFERENCE_STATE: {"dtype": "float32", "shape": (state_dim,), "names": None},
         STEPS_SINCE_TOGGLE: {"dtype": "float32", "shape": (1,), "names": None},
@@ -33,22 +37,21 @@ def annotation_features(state_dim: int = 8, ee_pose_dim: int | None = 8) -> dict
     return features
 
 
-def sawyer_features(action_space: str, use_videos: bool = True) -> dict[str, dict]:
-    """All features of a recorded Sawyer demonstration dataset for `action_space` ("ee_pose" | "joint")."""
-    if action_space not in ACTION_SPACES:
-        raise ValueError(f"Unknown action space {action_space!r}; choose one of {ACTION_SPACES}")
-    action_names = (
-        [*JOINT_NAMES, "gripper_cmd"] if action_space == "joint" else [*EE_POSE_NAMES[:7], "gripper_cmd"]
-    )
+def sawyer_features(
+    action_space: str, use_videos: bool = True, image_size: tuple[int, int] = WRIST_IMAGE_SIZE
+) -> dict[str, dict]:
+    """All features of a recorded Sawyer demonstration dataset for `action_space` ("ee_pose" | "joint"),
+    with wrist frames of `image_size` (height, width)."""
+    check_choice("action_space", action_space, ACTION_SPACES)
     return {
         OBS_WRIST_IMAGE: {
             "dtype": "video" if use_videos else "image",
-            "shape": WRIST_SHAPE,
+            "shape": (*image_size, 3),
             "names": ["height", "width", "channels"],
         },
-        OBS_STATE: {"dtype": "float32", "shape": (8,), "names": STATE_NAMES},
-        OBS_EE_POSE: {"dtype": "float32", "shape": (8,), "names": EE_POSE_NAMES},
-        ACTION: {"dtype": "float32", "shape": (8,), "names": action_names},
+        OBS_STATE: {"dtype": "float32", "shape": (STATE_DIM,), "names": list(STATE_NAMES)},
+        OBS_EE_POSE: {"dtype": "float32", "shape": (EE_POSE_DIM,), "names": list(EE_POSE_NAMES)},
+        ACTION: {"dtype": "float32", "shape": (ACTION_DIM,), "names": list(ACTION_NAMES[action_space])},
         **annotation_features(),
     }
 
@@ -57,12 +60,22 @@ def annotate_episode(
     action: np.ndarray,
     state: np.ndarray,
     ee_pose: np.ndarray | None,
-    gripper_index: int = GRIPPER_ACTION_INDEX,
+    gripper_index: int = GRIPPER_INDEX,
 ) -> dict[str, np.ndarray]:
     """GHCBC annotations of one episode: (T, A) actions, (T, S) states, (T, P) EE poses or None.
 
     The one place the recorder and `lerobot-ghcbc-annotate` turn an episode into annotations, so both
-    produce the same values; the segmentation rule itself lives in the policy package.
+    produce the same values; the segmentation rule itself is `lerobot_ghcbc.segments`, shared with the policy.
     """
     out = segment_annotations(action[:, gripper_index], state, ee_pose)
     return {key: np.asarray(value, dtype=np.float32) for key, value in out.items()}
+
+
+def action_space_of(action_names: list[str] | tuple[str, ...] | None) -> str | None:
+    """The action space whose channel names are `action_names` (a dataset's `action` names), or None."""
+    if action_names is None:
+        return None
+    for space, names in ACTION_NAMES.items():
+        if tuple(action_names) == tuple(names):
+            return space
+    return None

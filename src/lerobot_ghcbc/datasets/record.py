@@ -37,7 +37,10 @@ from lerobot_ghcbc.datasets.storage import (
     no_per_episode_bars,
     raise_on_sigterm,
 )
+from lerobot_ghcbc.envs.perturbations import check_image_size
 from lerobot_ghcbc.errors import HelpFormatter, fail
+from lerobot_ghcbc.experts.rollout import rollout
+from lerobot_ghcbc.world import WRIST_IMAGE_SIZE, check_choice
 
 IMAGE_MODES = ("video", "png")
 # AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
@@ -63,29 +66,30 @@ class Episode:
         return len(self.wrist)
 
 
-def make_env(task: str, action_space: str = "ee_pose", lighting: str = "default"):
+def make_env(
+    task: str,
+    action_space: str = "ee_pose",
+    lighting: str = "default",
+    image_size: tuple[int, int] = WRIST_IMAGE_SIZE,
+):
     from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
 
-    return SawyerEnv(task=task, action_space=action_space, lighting=lighting, render_mode="rgb_array")
+    return SawyerEnv(
+        task=task, action_space=action_space, lighting=lighting, render_mode="rgb_array", image_size=image_size
+    )
 
 
 def run_expert_episode(env, expert, seed: int) -> Episode:
     """Roll the expert out from `env.reset(seed=seed)` until success or the env's step limit."""
-    obs, _ = env.reset(seed=seed)
-    expert.reset(env.unwrapped, obs)
-    episode = Episode(seed=seed, task=env.unwrapped.task_description)
-    for _ in range(env.unwrapped._max_episode_steps):
-        action = np.asarray(expert.act(obs), dtype=np.float32)
-        next_obs, _, terminated, truncated, info = env.step(action)
-        episode.wrist.append(obs["pixels"][WRIST_CAMERA])
-        episode.state.append(obs["agent_pos"])
-        episode.ee_pose.append(obs["ee_pose"])
-        episode.ee_action.append(action)
-        episode.joint_action.append(np.asarray(info["joint_action"], dtype=np.float32))
-        obs = next_obs
-        if terminated or truncated:
-            break
-    episode.success = bool(info["is_success"])
+    episode = Episode(seed=seed, task="")
+    for step in rollout(env, expert, seed):
+        episode.wrist.append(step.obs["pixels"][WRIST_CAMERA])
+        episode.state.append(step.obs["agent_pos"])
+        episode.ee_pose.append(step.obs["ee_pose"])
+        episode.ee_action.append(step.action)
+        episode.joint_action.append(np.asarray(step.info["joint_action"], dtype=np.float32))
+    episode.task = env.unwrapped.task_description  # set by the reset inside `rollout`
+    episode.success = bool(step.info["is_success"])
     return episode
 
 
@@ -121,16 +125,12 @@ class RecordConfig:
     push_to_hub: bool = False
     max_seed_tries: int | None = None  # default: 2 x num_episodes + 10
     progress: bool = True
+    image_size: tuple[int, int] = WRIST_IMAGE_SIZE  # (height, width) of the wrist frames
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ValueError(f"--task {self.task!r} is unknown; choose one of {', '.join(TASKS)}")
-        if self.action_space not in ACTION_SPACES:
-            raise ValueError(
-                f"--action-space {self.action_space!r} is unknown; choose one of {', '.join(ACTION_SPACES)}"
-            )
-        if self.images not in IMAGE_MODES:
-            raise ValueError(f"--images {self.images!r} is unknown; choose one of {', '.join(IMAGE_MODES)}")
+        check_choice("--task", self.task, TASKS)
+        check_choice("--action-space", self.action_space, ACTION_SPACES)
+        check_choice("--images", self.images, IMAGE_MODES)
         if self.num_episodes <= 0:
             raise ValueError(f"--num-episodes must be positive (>= 1), got {self.num_episodes}")
         if self.seed < 0:
@@ -140,6 +140,7 @@ class RecordConfig:
             raise ValueError(
                 f"--vcodec {self.vcodec!r} is not a video encoder of this PyAV build; use e.g. {DEFAULT_VCODEC}"
             )
+        self.image_size = check_image_size(self.image_size, "--image-size")
         self.root = Path(self.root)
         if self.repo_id is None:
             self.repo_id = f"local/ghcbc_sawyer_{self.task}_{self.action_space}"
@@ -164,7 +165,7 @@ def record(cfg: RecordConfig) -> dict:
     check_output_root(cfg.root, cfg.overwrite)  # fail before building the env
     from lerobot_ghcbc.experts import make_expert
 
-    env = make_env(cfg.task)
+    env = make_env(cfg.task, image_size=cfg.image_size)
     expert = make_expert(cfg.task)
     fps = round(1.0 / env.unwrapped.control_dt)
     use_videos = cfg.images == "video"
@@ -174,7 +175,7 @@ def record(cfg: RecordConfig) -> dict:
         dataset = LeRobotDataset.create(
             repo_id=cfg.repo_id,
             fps=fps,
-            features=sawyer_features(cfg.action_space, use_videos=use_videos),
+            features=sawyer_features(cfg.action_space, use_videos=use_videos, image_size=cfg.image_size),
             root=staging,
             robot_type="sawyer",
             use_videos=use_videos,
@@ -215,6 +216,7 @@ def record(cfg: RecordConfig) -> dict:
             "fps": fps,
             "images": cfg.images,
             "vcodec": cfg.vcodec if use_videos else None,
+            "image_size": list(cfg.image_size),
         }
         (staging / RECORDING_INFO).write_text(json.dumps(info, indent=2))
     summary = {
@@ -256,6 +258,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--images", default="video", help=f"wrist image storage, one of: {', '.join(IMAGE_MODES)}")
     p.add_argument("--vcodec", default=DEFAULT_VCODEC, help="video codec (PyAV encoder) for --images video")
     p.add_argument(
+        "--image-size",
+        type=int,
+        nargs=2,
+        metavar=("H", "W"),
+        default=list(WRIST_IMAGE_SIZE),
+        help="wrist image height and width, pixels (evaluate with --env.image_height H --env.image_width W)",
+    )
+    p.add_argument(
         "--overwrite",
         action="store_true",
         help="replace an existing --root dataset once the new one is done (refused for anything else)",
@@ -279,6 +289,7 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             images=args.images,
             vcodec=args.vcodec,
+            image_size=tuple(args.image_size),
             overwrite=args.overwrite,
             push_to_hub=args.push_to_hub,
             progress=not args.no_progress,

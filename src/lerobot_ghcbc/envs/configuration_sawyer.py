@@ -3,31 +3,40 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import gymnasium as gym
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 
-from lerobot_ghcbc.constants import (
-    ACTION,
-    ACTION_SPACES,
-    ENV_TYPE,
-    GYM_NAMESPACE,
-    OBS_EE_POSE,
-    OBS_STATE,
-    OBS_WRIST_IMAGE,
-    TASKS,
-    WRIST_CAMERA,
-)
+from lerobot_ghcbc.constants import ACTION, ENV_TYPE, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, WRIST_CAMERA
+from lerobot_ghcbc.envs.outcomes import OUTCOMES_FILE
+from lerobot_ghcbc.envs.perturbations import check_image_size, check_world_options
+from lerobot_ghcbc.envs.registration import gym_id, register_gym_ids
 from lerobot_ghcbc.errors import surface_config_errors
+from lerobot_ghcbc.world import (
+    ACTION_DIM,
+    ACTION_SPACES,
+    EE_POSE_DIM,
+    LIGHTINGS,
+    STATE_DIM,
+    TASKS,
+    WRIST_IMAGE_SIZE,
+    check_choice,
+)
 
 
 def _make_env(task: str, kwargs: dict) -> gym.Env:
-    """Module-level so async workers unpickle it by reference, which imports (and registers) us."""
-    from lerobot_ghcbc.envs import gym_id, register
+    """Module-level so async workers unpickle it by reference, which imports (and registers) us.
 
-    register()
-    return gym.make(gym_id(task), disable_env_checker=True, **kwargs)
+    Built directly rather than with ``gym.make(..., max_episode_steps=N)``: that would add a TimeLimit
+    wrapper that ends episodes behind the env's back, before the env reports their outcome. The env
+    truncates itself at ``max_episode_steps``.
+    """
+    from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
+
+    register_gym_ids()
+    return SawyerEnv(task=task, **kwargs)
 
 
 @EnvConfig.register_subclass(ENV_TYPE)
@@ -39,8 +48,21 @@ class SawyerEnvConfig(EnvConfig):
         task: ``sort``, ``push_button`` or ``basketball``.
         fps: control rate, Hz (fixed by the env at 20; kept for LeRobot's video writer).
         action_space: ``ee_pose`` (TCP xyz + quat x y z w + gripper) or ``joint`` (7 joint targets + gripper).
-        lighting: ``default`` (cheap, one light) or ``shadows`` (three shadow-casting lights, as in the paper).
+        lighting: ``default`` (cheap, one light) or ``shadows`` (three shadow-casting lights, as in the paper);
+            robustness variants ``brighter``, ``dimmer``, ``side`` (the default light from another direction).
         episode_length: truncation in env steps; ``None`` uses the per-task default (sawyer_env.STEP_LIMITS).
+        image_height, image_width: wrist image size, pixels (default: the paper's 120 x 160). It must be the
+            size the evaluated checkpoint was trained on (checked before the first episode).
+        distractor_colours: ``seen`` or ``unseen`` (task-irrelevant colours from a palette no demo shows;
+            sort and push_button).
+        camera_jitter_mm, camera_jitter_deg: per-episode offset of the wrist camera's mount, exactly this
+            large in a random direction (0 = off).
+        table_texture: ``default``, ``plain`` or ``contrast``.
+        outcome_log: where each episode's outcome (``success`` or its failure category) goes, one JSON
+            line per episode: ``auto`` (``<--output_dir>/outcomes.jsonl`` under ``lerobot-eval
+            --policy.path=... --output_dir=...``, else nowhere), ``off``, or a file path.
+        check_checkpoint: under ``lerobot-eval --policy.path=CKPT``, stop before the first episode
+            when CKPT was trained for another action space or image size (and warn for another task).
     """
 
     task: str | None = "sort"
@@ -48,12 +70,20 @@ class SawyerEnvConfig(EnvConfig):
     action_space: str = "ee_pose"
     lighting: str = "default"
     episode_length: int | None = None
+    image_height: int = WRIST_IMAGE_SIZE[0]
+    image_width: int = WRIST_IMAGE_SIZE[1]
+    distractor_colours: str = "seen"
+    camera_jitter_mm: float = 0.0
+    camera_jitter_deg: float = 0.0
+    table_texture: str = "default"
+    outcome_log: str = "auto"
+    check_checkpoint: bool = True
     features: dict[str, PolicyFeature] = field(
         default_factory=lambda: {
-            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(8,)),
-            WRIST_CAMERA: PolicyFeature(type=FeatureType.VISUAL, shape=(120, 160, 3)),
-            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(8,)),
-            "ee_pose": PolicyFeature(type=FeatureType.STATE, shape=(8,)),
+            ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_DIM,)),
+            WRIST_CAMERA: PolicyFeature(type=FeatureType.VISUAL, shape=(*WRIST_IMAGE_SIZE, 3)),
+            "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(STATE_DIM,)),
+            "ee_pose": PolicyFeature(type=FeatureType.STATE, shape=(EE_POSE_DIM,)),
         }
     )
     features_map: dict[str, str] = field(
@@ -67,18 +97,30 @@ class SawyerEnvConfig(EnvConfig):
 
     @surface_config_errors("env")
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ValueError(f"env.task={self.task!r} is unknown; valid choices: {list(TASKS)}")
-        if self.action_space not in ACTION_SPACES:
-            raise ValueError(
-                f"env.action_space={self.action_space!r} is unknown; valid choices: {list(ACTION_SPACES)}"
-            )
+        check_choice("env.task", self.task, TASKS)
+        check_choice("env.action_space", self.action_space, ACTION_SPACES)
+        check_choice("env.lighting", self.lighting, LIGHTINGS)
         if self.fps != 20:
             raise ValueError("env.fps is fixed at 20 (the env's control rate, dt = 0.05 s); leave it at 20")
         if self.episode_length is not None and self.episode_length < 1:
             raise ValueError(
                 f"env.episode_length={self.episode_length} must be >= 1 env steps, or null for the task's default"
             )
+        size = check_image_size((self.image_height, self.image_width), "env.image_height, env.image_width")
+        check_world_options(
+            self.task,
+            self.distractor_colours,
+            self.camera_jitter_mm,
+            self.camera_jitter_deg,
+            self.table_texture,
+            prefix="env.",
+        )
+        # The features follow the image size, so LeRobot builds (and checks) policies for what is rendered.
+        self.features[WRIST_CAMERA] = PolicyFeature(type=FeatureType.VISUAL, shape=(*size, 3))
+
+    @property
+    def image_size(self) -> tuple[int, int]:
+        return self.image_height, self.image_width
 
     @property
     def package_name(self) -> str:
@@ -86,7 +128,7 @@ class SawyerEnvConfig(EnvConfig):
 
     @property
     def gym_id(self) -> str:
-        return f"{GYM_NAMESPACE}/{self.task}-v0"
+        return gym_id(self.task)
 
     @property
     def gym_kwargs(self) -> dict:
@@ -95,17 +137,50 @@ class SawyerEnvConfig(EnvConfig):
             "lighting": self.lighting,
             "max_episode_steps": self.episode_length,
             "render_mode": "rgb_array",
+            "image_size": self.image_size,
+            "distractor_colours": self.distractor_colours,
+            "camera_jitter_mm": self.camera_jitter_mm,
+            "camera_jitter_deg": self.camera_jitter_deg,
+            "table_texture": self.table_texture,
         }
+
+    def resolved_outcome_log(self) -> Path | None:
+        """The file ``outcome_log`` names (``auto``: ``outcomes.jsonl`` in lerobot-eval's ``--output_dir``)."""
+        if self.outcome_log == "off":
+            return None
+        if self.outcome_log != "auto":
+            return Path(self.outcome_log)
+        from lerobot.configs import parser
+
+        # The same command-line reading LeRobot's EvalPipelineConfig does to find the checkpoint.
+        output_dir = parser.parse_arg("output_dir")
+        if output_dir and parser.get_path_arg("policy"):
+            return Path(output_dir) / OUTCOMES_FILE
+        return None
 
     def create_envs(
         self, n_envs: int, use_async_envs: bool = False
     ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
-        """``{ENV_TYPE: {0: VectorEnv}}`` like the stock method, with a picklable env factory."""
+        """``{ENV_TYPE: {0: VectorEnv}}`` like the stock method, with a picklable env factory.
+
+        Before any env exists: checks the checkpoint on lerobot-eval's command line against this env
+        (``check_checkpoint``) and starts a fresh outcome log (``outcome_log``).
+        """
         from functools import partial
 
         from gymnasium.vector import AutoresetMode
 
-        env_fns = [partial(_make_env, self.task, self.gym_kwargs) for _ in range(n_envs)]
+        if self.check_checkpoint:
+            from lerobot_ghcbc.evaluation.compatibility import check_cli_checkpoint
+
+            check_cli_checkpoint(self)
+        kwargs = dict(self.gym_kwargs)
+        log = self.resolved_outcome_log()
+        if log is not None:
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text("")  # one evaluation per file: the workers append to it
+            kwargs["outcome_log"] = str(log)
+        env_fns = [partial(_make_env, self.task, kwargs) for _ in range(n_envs)]
         if use_async_envs and n_envs > 1:
             vec = gym.vector.AsyncVectorEnv(
                 env_fns, autoreset_mode=AutoresetMode.SAME_STEP, context="forkserver"

@@ -6,7 +6,9 @@ Control at 20 Hz (the authors' DT = 0.05 s): each step sets position-servo targe
 
 from __future__ import annotations
 
+import json
 from importlib.resources import files
+from pathlib import Path
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -14,24 +16,44 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from lerobot_ghcbc.constants import ACTION_SPACES, TASKS, WRIST_CAMERA
-from lerobot_ghcbc.envs.ik import ARM_JOINTS, TCP_SITE, SawyerIK
-from lerobot_ghcbc.envs.tasks.base import Task, wxyz_to_xyzw
+from lerobot_ghcbc.constants import WRIST_CAMERA
+from lerobot_ghcbc.envs.ik import TCP_SITE, SawyerIK
+from lerobot_ghcbc.envs.outcomes import SUCCESS
+from lerobot_ghcbc.envs.perturbations import (
+    LIGHT_VARIANTS,
+    CameraJitter,
+    apply_light_variant,
+    apply_table_texture,
+    check_image_size,
+    check_world_options,
+)
+from lerobot_ghcbc.envs.tasks.base import Task
 from lerobot_ghcbc.envs.tasks.basketball import BasketballTask
 from lerobot_ghcbc.envs.tasks.push_button import PushButtonTask
 from lerobot_ghcbc.envs.tasks.sort import SortTask
+from lerobot_ghcbc.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
+from lerobot_ghcbc.world import (
+    ACTION_SPACES,
+    ARM_JOINTS,
+    FINGER_JOINTS,
+    HOME_KEYFRAME,
+    HOME_Q,
+    LIGHTINGS,
+    MJCF_PACKAGE,
+    TASKS,
+    WRIST_IMAGE_SIZE,
+    check_choice,
+)
 
 TASK_CLASSES: dict[str, type[Task]] = {t.name: t for t in (SortTask, PushButtonTask, BasketballTask)}
 STEP_LIMITS: dict[str, int] = {name: cls.step_limit for name, cls in TASK_CLASSES.items()}
-LIGHTINGS = ("default", "shadows")
 CONTROL_DT = 0.05  # s, 20 Hz
-HOME_Q = np.deg2rad([0.0, -60.0, 0.0, 60.0, 0.0, 90.0, 0.0])  # paper's initial posture
-# TCP orientation at HOME_Q (x, y, z, w): pointing down, rotated pi about the horizontal axis at -85 deg.
+# TCP orientation (x, y, z, w) at HOME_Q, the MJCF `home` keyframe: pointing down, rotated pi about the
+# horizontal axis at -85 deg.
 # Observed EE quaternions are signed into its hemisphere (`canonical_quat`); w ~ 0 here, so a w >= 0
 # rule would flip the sign back and forth during top-down grasps.
 HOME_EE_QUAT = np.array([np.sin(np.deg2rad(5.0)), -np.cos(np.deg2rad(5.0)), 0.0, 0.0])
 FINGER_STROKE = 0.045  # m per finger; gripper command 1 -> both fingers at the full stroke
-WRIST_SHAPE = (120, 160)  # (height, width)
 RENDER_SHAPE = (240, 320)
 # EE action bounds (m, robot base frame): the table's reachable workspace with margin.
 EE_LOW = np.array([0.1, -0.7, -0.05])
@@ -42,13 +64,26 @@ class SawyerEnv(gym.Env):
     """Sawyer with a parallel gripper and a wrist camera on one of the paper's tasks.
 
     Args:
-        task: one of ``lerobot_ghcbc.constants.TASKS``.
+        task: one of ``lerobot_ghcbc.world.TASKS``.
         action_space: ``"joint"`` (7 absolute joint targets, rad, + gripper command in [0, 1]) or
             ``"ee_pose"`` (TCP xyz, m, + quaternion x y z w + gripper command), converted by mink IK.
         lighting: ``"default"`` (one light, no shadows, fast) or ``"shadows"`` (three shadow-casting
             lights, as in the paper).
         render_mode: only ``"rgb_array"``: ``render()`` returns the external view (240 x 320).
         max_episode_steps: truncation limit; defaults to ``STEP_LIMITS[task]``.
+        image_size: (height, width) of the wrist image; defaults to ``world.WRIST_IMAGE_SIZE`` (120, 160).
+
+    Robustness options (``envs/perturbations.py``; the defaults leave the world untouched):
+        lighting: also ``"brighter"``, ``"dimmer"``, ``"side"`` (the default light from another direction).
+        distractor_colours: ``"unseen"`` draws the task-irrelevant colours (sort: distractor blocks and
+            the other box; push_button: the button) from colours no demo shows.
+        camera_jitter_mm, camera_jitter_deg: per-episode offset of the wrist camera's mount, of exactly
+            this size in a random direction (0 = off).
+        table_texture: ``"plain"`` or ``"contrast"`` instead of the default checker.
+        outcome_log: a JSON-lines file; each episode that starts from a seeded (or LeRobot
+            new-rollout) reset appends ``{"seed", "task", "outcome", ...}`` when it ends, so an
+            evaluation's failure categories can be read after ``lerobot-eval`` (which keeps only
+            success). ``info["outcome"]`` at the episode's last step holds the same category.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
@@ -60,15 +95,19 @@ class SawyerEnv(gym.Env):
         lighting: str = "default",
         render_mode: str | None = "rgb_array",
         max_episode_steps: int | None = None,
+        image_size: tuple[int, int] | None = None,
+        distractor_colours: str = "seen",
+        camera_jitter_mm: float = 0.0,
+        camera_jitter_deg: float = 0.0,
+        table_texture: str = "default",
+        outcome_log: str | Path | None = None,
     ) -> None:
-        if task not in TASK_CLASSES:
-            raise ValueError(f"Unknown task {task!r}; valid choices: {list(TASKS)}")
-        if action_space not in ACTION_SPACES:
-            raise ValueError(f"Unknown action_space {action_space!r}; valid choices: {list(ACTION_SPACES)}")
-        if lighting not in LIGHTINGS:
-            raise ValueError(f"Unknown lighting {lighting!r}; valid choices: {list(LIGHTINGS)}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"Unknown render_mode {render_mode!r}; valid choices: ['rgb_array', None]")
+        check_choice("task", task, TASKS)
+        check_choice("action_space", action_space, ACTION_SPACES)
+        check_choice("lighting", lighting, LIGHTINGS)
+        check_choice("render_mode", render_mode, ("rgb_array", None))
+        check_world_options(task, distractor_colours, camera_jitter_mm, camera_jitter_deg, table_texture)
+        self.image_size = check_image_size(image_size or WRIST_IMAGE_SIZE)
         self.task = task
         self.action_space_name = action_space
         self.lighting = lighting
@@ -76,17 +115,31 @@ class SawyerEnv(gym.Env):
         self.control_dt = CONTROL_DT
         self._max_episode_steps = int(max_episode_steps or STEP_LIMITS[task])
 
-        path = files("lerobot_ghcbc.sawyer_mjcf") / TASK_CLASSES[task].xml
+        path = files(MJCF_PACKAGE) / TASK_CLASSES[task].xml
         self.model = mujoco.MjModel.from_xml_path(str(path))
         self.data = mujoco.MjData(self.model)
         self._n_substeps = round(CONTROL_DT / self.model.opt.timestep)
         self._apply_lighting()
-        self._task = TASK_CLASSES[task](self.model)
+        apply_table_texture(self.model, table_texture)  # before any renderer uploads the textures
+        self._camera_jitter = CameraJitter(self.model, WRIST_CAMERA, camera_jitter_mm, camera_jitter_deg)
+        # The offscreen buffer (MJCF: 320 x 240) must hold the wrist image.
+        glob = self.model.vis.global_
+        glob.offheight, glob.offwidth = max(glob.offheight, self.image_size[0]), max(glob.offwidth, self.image_size[1])
+        self._task = TASK_CLASSES[task](self.model, unseen_colours=distractor_colours == "unseen")
+        self.conditions = {
+            "lighting": lighting,
+            "distractor_colours": distractor_colours,
+            "camera_jitter_mm": float(camera_jitter_mm),
+            "camera_jitter_deg": float(camera_jitter_deg),
+            "table_texture": table_texture,
+            "image_size": list(self.image_size),
+        }
+        self._outcome_log = Path(outcome_log) if outcome_log else None
+        self._seed: int | None = None
+        self._logged_episode = False  # whether the running episode's outcome goes to the log
         self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in ARM_JOINTS])
-        self._finger_qpos = np.array(
-            [self.model.joint(f).qposadr[0] for f in ("left_finger", "right_finger")]
-        )
-        self._home_key = self.model.key("home").id
+        self._finger_qpos = np.array([self.model.joint(f).qposadr[0] for f in FINGER_JOINTS])
+        self._home_key = self.model.key(HOME_KEYFRAME).id
         self._ik = SawyerIK(HOME_Q) if action_space == "ee_pose" else None
         self._wrist_renderer: mujoco.Renderer | None = None  # created on first render (worker-safe)
         self._external_renderer: mujoco.Renderer | None = None
@@ -104,7 +157,9 @@ class SawyerEnv(gym.Env):
         pose_high = np.r_[np.full(3, 2.0), np.ones(4), 1.0].astype(np.float32)
         self.observation_space = spaces.Dict(
             {
-                "pixels": spaces.Dict({WRIST_CAMERA: spaces.Box(0, 255, (*WRIST_SHAPE, 3), dtype=np.uint8)}),
+                "pixels": spaces.Dict(
+                    {WRIST_CAMERA: spaces.Box(0, 255, (*self.image_size, 3), dtype=np.uint8)}
+                ),
                 "agent_pos": spaces.Box(
                     np.r_[jnt_range[:, 0], 0.0].astype(np.float32),
                     np.r_[jnt_range[:, 1], 1.0].astype(np.float32),
@@ -121,9 +176,13 @@ class SawyerEnv(gym.Env):
         super().reset(seed=seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._home_key)
         self._task.reset(self.data, self.np_random)
+        self._camera_jitter.reset(seed)
         mujoco.mj_forward(self.model, self.data)
         self.task_description = self._task.description
         self._steps = 0
+        # Gymnasium's autoreset calls reset() bare; LeRobot's rollouts pass seeds or a new-rollout option.
+        self._seed = seed
+        self._logged_episode = self._outcome_log is not None and (seed is not None or bool(options))
         joint_action = np.r_[HOME_Q, 0.0].astype(np.float32)
         return self._observation(), self._info(joint_action, 0.0, 0.0, False)
 
@@ -137,7 +196,7 @@ class SawyerEnv(gym.Env):
             q, pos_err, rot_err = self._ik.solve(
                 self.data.qpos[self._arm_qpos],
                 action[:3],
-                np.r_[quat_xyzw[3], quat_xyzw[:3]] / np.linalg.norm(quat_xyzw),
+                xyzw_to_wxyz(quat_xyzw) / np.linalg.norm(quat_xyzw),
             )
             joint_action = np.r_[q, action[7]].astype(np.float32)
         # Both action spaces end here, in float32, so a joint-space replay of info["joint_action"]
@@ -147,9 +206,13 @@ class SawyerEnv(gym.Env):
         self.data.ctrl[7:9] = float(joint_action[7]) * FINGER_STROKE
         mujoco.mj_step(self.model, self.data, nstep=self._n_substeps)
         self._steps += 1
+        self._task.track(self.data)
         success = self._task.is_success(self.data)
         truncated = self._steps >= self._max_episode_steps and not success
         info = self._info(joint_action, pos_err, rot_err, success)
+        if success or truncated:
+            info["outcome"] = SUCCESS if success else self._task.failure(self.data)
+            self._log_outcome(info["outcome"])
         return self._observation(), float(success), success, truncated, info
 
     def render(self) -> np.ndarray:
@@ -164,6 +227,11 @@ class SawyerEnv(gym.Env):
             if renderer is not None:
                 renderer.close()
         self._wrist_renderer = self._external_renderer = None
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Truncation limit in env steps (LeRobot's rollout reads the same value as ``_max_episode_steps``)."""
+        return self._max_episode_steps
 
     # -- for scripted experts --------------------------------------------------------------------
     def privileged_state(self) -> dict[str, np.ndarray]:
@@ -199,6 +267,22 @@ class SawyerEnv(gym.Env):
             a[3:7] /= norm  # normalise before clipping: unit-quaternion components are already in [-1, 1]
         return np.clip(a.astype(np.float32), self.action_space.low, self.action_space.high)
 
+    def _log_outcome(self, outcome: str) -> None:
+        if not self._logged_episode:
+            return
+        self._logged_episode = False  # one line per episode, even if stepped past its end
+        record = {
+            "seed": self._seed,
+            "task": self.task,
+            "outcome": outcome,
+            "steps": self._steps,
+            "action_space": self.action_space_name,
+            **self.conditions,
+        }
+        # One short line per write in append mode: the workers of an AsyncVectorEnv share the file.
+        with self._outcome_log.open("a") as f:
+            f.write(json.dumps(record) + "\n")
+
     def _apply_lighting(self) -> None:
         shadows = self.lighting == "shadows"
         # Index the arrays: assigning to the named accessor's attribute does not write through.
@@ -208,10 +292,12 @@ class SawyerEnv(gym.Env):
         if shadows:  # a dimmer headlight, so the three lights and their shadows dominate
             self.model.vis.headlight.ambient[:] = 0.15
             self.model.vis.headlight.diffuse[:] = 0.1
+        elif self.lighting in LIGHT_VARIANTS:
+            apply_light_variant(self.model, self.lighting)
 
     def _observation(self) -> dict[str, Any]:
         if self._wrist_renderer is None:
-            self._wrist_renderer = mujoco.Renderer(self.model, *WRIST_SHAPE)
+            self._wrist_renderer = mujoco.Renderer(self.model, *self.image_size)
         self._wrist_renderer.update_scene(self.data, camera=WRIST_CAMERA)
         gripper = self.gripper_state()
         return {
@@ -229,3 +315,4 @@ class SawyerEnv(gym.Env):
             "ik_position_error": float(pos_err),
             "ik_rotation_error": float(rot_err),
         }
+

@@ -1,4 +1,4 @@
-"""What every task provides: randomisation at reset, a success test, and privileged state for experts."""
+"""What every task provides: randomisation at reset, a success test, failure tracking, privileged state."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ from typing import ClassVar
 
 import mujoco
 import numpy as np
+
+from lerobot_ghcbc.quaternion import wxyz_to_xyzw
 
 # Seven named colours (paper: block colours drawn from a set of seven), RGBA.
 COLOURS: dict[str, tuple[float, float, float, float]] = {
@@ -20,31 +22,6 @@ COLOURS: dict[str, tuple[float, float, float, float]] = {
 }
 
 
-def yaw_quat_wxyz(yaw: float) -> np.ndarray:
-    """Rotation about world z by ``yaw`` rad, MuJoCo (w, x, y, z) order."""
-    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-
-
-IDENTITY_QUAT = np.array([0.0, 0.0, 0.0, 1.0])  # (x, y, z, w)
-
-
-def canonical_quat(q_xyzw: np.ndarray, reference: np.ndarray = IDENTITY_QUAT) -> np.ndarray:
-    """The sign of ``q`` (x, y, z, w) in the hemisphere of ``reference``: ``-q if dot(q, reference) < 0``.
-
-    q and -q are the same rotation; every quaternion the env reports goes through this one rule.
-    With the identity reference it is ``w >= 0`` (object poses, which only turn about z); the
-    end effector uses its home orientation (``sawyer_env.HOME_EE_QUAT``), whose hemisphere boundary
-    none of the tasks' hand poses come near, so observed EE quaternions never flip sign.
-    """
-    q = np.asarray(q_xyzw, dtype=np.float64)
-    return -q if float(np.dot(q, reference)) < 0.0 else q.copy()
-
-
-def wxyz_to_xyzw(q: np.ndarray, reference: np.ndarray = IDENTITY_QUAT) -> np.ndarray:
-    """MuJoCo (w, x, y, z) -> our public (x, y, z, w), sign canonicalised by `canonical_quat`."""
-    return canonical_quat(np.array([q[1], q[2], q[3], q[0]], dtype=np.float64), reference)
-
-
 class Task(abc.ABC):
     """One of the paper's tasks in the shared Sawyer scene.
 
@@ -56,9 +33,12 @@ class Task(abc.ABC):
     xml: ClassVar[str]  # file in lerobot_ghcbc.sawyer_mjcf
     step_limit: ClassVar[int]  # default truncation, env steps at 20 Hz
 
-    def __init__(self, model: mujoco.MjModel) -> None:
+    def __init__(self, model: mujoco.MjModel, unseen_colours: bool = False) -> None:
         self.model = model
         self.description = ""
+        # Robustness option: draw the colours that carry no task information from
+        # `perturbations.UNSEEN_COLOURS` (same palette size, so the same random numbers are drawn).
+        self.unseen_colours = unseen_colours
 
     @abc.abstractmethod
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
@@ -67,6 +47,14 @@ class Task(abc.ABC):
     @abc.abstractmethod
     def is_success(self, data: mujoco.MjData) -> bool:
         """The paper's (RLBench's) success condition on the current state."""
+
+    @abc.abstractmethod
+    def track(self, data: mujoco.MjData) -> None:
+        """After every control step: record the episode's events (grasps, releases, presses) for `failure`."""
+
+    @abc.abstractmethod
+    def failure(self, data: mujoco.MjData) -> str:
+        """Why an unsuccessful episode that ends now failed: one of ``outcomes.FAILURE_CATEGORIES[name]``."""
 
     @abc.abstractmethod
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:

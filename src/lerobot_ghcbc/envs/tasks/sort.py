@@ -5,7 +5,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from lerobot_ghcbc.envs.tasks.base import COLOURS, Task, wxyz_to_xyzw, yaw_quat_wxyz
+from lerobot_ghcbc.envs.perturbations import UNSEEN_COLOURS
+from lerobot_ghcbc.envs.tasks.base import COLOURS, Task
+from lerobot_ghcbc.envs.tasks.contacts import LIFT_HEIGHT, Hand
+from lerobot_ghcbc.quaternion import wxyz_to_xyzw, yaw_quat_wxyz
 
 BLOCK_SIZE = 0.04  # m, cube edge
 BLOCK_AREA_CENTRE = np.array([0.55, -0.08])  # m, also the tray centre
@@ -23,11 +26,19 @@ _BLOCK_RADIUS = float(BLOCK_SIZE / np.sqrt(2))
 # the task text, so with a random target the goal would be invisible to the policy.
 TARGET_BLOCK_COLOUR = "red"
 TARGET_BOX_COLOUR = "blue"
+BLOCK_REST_Z = 0.004 + BLOCK_SIZE / 2  # m, block centre resting on the tray plate
+# Failure analysis: a target let go within this margin (m) of the target box's footprint "missed the box".
+MISS_MARGIN = 0.05
+_RGBA = {**COLOURS, **UNSEEN_COLOURS}
 
 
-def _colours(rng: np.random.Generator, target: str, n: int, target_index: int) -> list[str]:
-    """n distinct colour names: ``target`` at ``target_index``, the others drawn from the other six."""
-    names = [str(c) for c in rng.choice([c for c in COLOURS if c != target], size=n, replace=False)]
+def _colours(
+    rng: np.random.Generator, target: str, n: int, target_index: int, unseen: bool = False
+) -> list[str]:
+    """n distinct colour names: ``target`` at ``target_index``, the others drawn from the six other seen
+    colours, or from six unseen ones (same count, so the same random numbers are drawn)."""
+    others = list(UNSEEN_COLOURS)[: len(COLOURS) - 1] if unseen else [c for c in COLOURS if c != target]
+    names = [str(c) for c in rng.choice(others, size=n, replace=False)]
     names[target_index] = target
     return names
 
@@ -40,28 +51,32 @@ class SortTask(Task):
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> None:
         self.target_block = int(rng.integers(3))
         self.target_box = int(rng.integers(2))
-        block_colours = _colours(rng, TARGET_BLOCK_COLOUR, 3, self.target_block)
-        box_colours = _colours(rng, TARGET_BOX_COLOUR, 2, self.target_box)
+        block_colours = _colours(rng, TARGET_BLOCK_COLOUR, 3, self.target_block, self.unseen_colours)
+        box_colours = _colours(rng, TARGET_BOX_COLOUR, 2, self.target_box, self.unseen_colours)
         self.set_mocap_pose(data, "tray", np.r_[BLOCK_AREA_CENTRE, 0.0], yaw_quat_wxyz(0.0))
 
         blocks = self._sample_apart(
             rng, BLOCK_AREA_CENTRE, BLOCK_AREA - BLOCK_SIZE, 3, 2 * _BLOCK_RADIUS + MIN_BLOCK_GAP
         )
         for i, xy in enumerate(blocks):
-            z = 0.004 + BLOCK_SIZE / 2  # resting on the tray plate
-            self.set_free_pose(data, f"block_{i}", np.r_[xy, z], yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
-            self.model.geom(f"block_{i}").rgba = COLOURS[block_colours[i]]
+            pos = np.r_[xy, BLOCK_REST_Z]
+            self.set_free_pose(data, f"block_{i}", pos, yaw_quat_wxyz(rng.uniform(-np.pi, np.pi)))
+            self.model.geom(f"block_{i}").rgba = _RGBA[block_colours[i]]
 
         boxes = self._sample_apart(rng, BOX_AREA_CENTRE, BOX_AREA, 2, 2 * _BOX_RADIUS + 0.01, avoid_tray=True)
         for i, xy in enumerate(boxes):
             self.set_mocap_pose(
                 data, f"box_{i}", np.r_[xy, 0.0], yaw_quat_wxyz(rng.uniform(-np.pi / 2, np.pi / 2))
             )
-            rgba = COLOURS[box_colours[i]]
+            rgba = _RGBA[box_colours[i]]
             for part in ("floor", "wall_px", "wall_nx", "wall_py", "wall_ny"):
                 self.model.geom(f"box_{i}_{part}").rgba = rgba
         self.block_colour, self.box_colour = TARGET_BLOCK_COLOUR, TARGET_BOX_COLOUR
         self.description = f"put the {self.block_colour} block in the {self.box_colour} box"
+        self._hand = Hand(self.model)
+        self._lifted = np.zeros(3, dtype=bool)  # per block: ever held between the fingers and lifted
+        self._holding_target = False
+        self._released_over_box = False  # where the target was last let go
 
     @staticmethod
     def _sample_apart(
@@ -93,6 +108,33 @@ class SortTask(Task):
 
     def is_success(self, data: mujoco.MjData) -> bool:
         return self.block_in_box(data, self.target_block, self.target_box)
+
+    def track(self, data: mujoco.MjData) -> None:
+        for i in range(3):
+            held = self._hand.holds(data, f"block_{i}")
+            self._lifted[i] |= held and data.body(f"block_{i}").xpos[2] > BLOCK_REST_Z + LIFT_HEIGHT
+            if i == self.target_block:
+                if self._holding_target and not held:
+                    self._released_over_box = self._over_target_box(data)
+                self._holding_target = held and bool(self._lifted[i])
+
+    def failure(self, data: mujoco.MjData) -> str:
+        target = self.target_block
+        if self.block_in_box(data, target, 1 - self.target_box):
+            return "wrong_box"
+        if self._hand.holds(data, f"block_{target}"):
+            return "timeout"
+        if self._lifted[target]:
+            return "missed_box" if self._released_over_box else "dropped"
+        if self._lifted.any():
+            return "grasped_distractor"
+        return "no_grasp"
+
+    def _over_target_box(self, data: mujoco.MjData) -> bool:
+        """The target block above the target box's footprint grown by MISS_MARGIN (box frame, xy)."""
+        box = data.body(f"box_{self.target_box}")
+        local = box.xmat.reshape(3, 3).T @ (data.body(f"block_{self.target_block}").xpos - box.xpos)
+        return bool(abs(local[0]) < BOX_LENGTH / 2 + MISS_MARGIN and abs(local[1]) < BOX_WIDTH / 2 + MISS_MARGIN)
 
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         block = data.body(f"block_{self.target_block}")

@@ -1,0 +1,201 @@
+"""``lerobot-ghcbc-robustness``: one checkpoint, every robustness condition, the same seeds.
+
+Runs ``lerobot-eval`` once per condition (``CONDITIONS``: lighting, unseen distractor colours, wrist
+camera jitter, table texture, and the default scene), each on seeds ``--seed .. --seed + n - 1``, with
+the action space and image size the checkpoint needs (read as ``compatibility.read_checkpoint`` does).
+Writes success rates and failure categories into ``--output`` (default ``results/robustness.json``,
+entries of other checkpoints and tasks kept) and the table of all entries beside it (``.md``).
+
+    lerobot-ghcbc-robustness --policy-path outputs/ghcbc_push_button/checkpoints/last/pretrained_model \\
+        --label ghcbc --task push_button --n-episodes 50 --seed 100000
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from lerobot_ghcbc.constants import ENV_TYPE
+from lerobot_ghcbc.envs.perturbations import COLOURED_TASKS
+from lerobot_ghcbc.errors import HelpFormatter, fail
+from lerobot_ghcbc.evaluation.compatibility import read_checkpoint
+from lerobot_ghcbc.evaluation.failures import attach_outcomes
+from lerobot_ghcbc.world import TASKS, check_choice
+
+# Condition name -> --env.* overrides (the default scene first: every other row is read against it).
+CONDITIONS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "shadows": {"lighting": "shadows"},  # the paper's three shadow-casting lights
+    "brighter": {"lighting": "brighter"},
+    "dimmer": {"lighting": "dimmer"},
+    "light_from_side": {"lighting": "side"},
+    "unseen_colours": {"distractor_colours": "unseen"},
+    "camera_jitter_5mm_2deg": {"camera_jitter_mm": 5, "camera_jitter_deg": 2},
+    "camera_jitter_15mm_5deg": {"camera_jitter_mm": 15, "camera_jitter_deg": 5},
+    "table_plain": {"table_texture": "plain"},
+    "table_contrast": {"table_texture": "contrast"},
+}
+
+
+def applies(condition: str, task: str) -> bool:
+    """Whether ``condition`` changes anything in ``task`` (basketball has no random colours)."""
+    return CONDITIONS[condition].get("distractor_colours") != "unseen" or task in COLOURED_TASKS
+
+
+def eval_command(
+    policy_path: Path,
+    task: str,
+    condition: str,
+    output_dir: Path,
+    n_episodes: int,
+    seed: int,
+    batch_size: int,
+    device: str | None,
+    extra: list[str],
+) -> list[str]:
+    """The lerobot-eval command line of one condition."""
+    needs = read_checkpoint(policy_path)
+    env = {"task": task, **CONDITIONS[condition]}
+    if needs.action_space:
+        env["action_space"] = needs.action_space
+    if needs.image_size:
+        env["image_height"], env["image_width"] = needs.image_size
+    return [
+        sys.executable, "-m", "lerobot.scripts.lerobot_eval",
+        f"--policy.path={policy_path}", f"--env.type={ENV_TYPE}",
+        *(f"--env.{key}={value}" for key, value in env.items()),
+        f"--eval.n_episodes={n_episodes}", f"--eval.batch_size={batch_size}", f"--seed={seed}",
+        f"--output_dir={output_dir}",
+        *([f"--policy.device={device}"] if device else []),
+        *extra,
+    ]  # fmt: skip
+
+
+def run_suite(
+    policy_path: Path,
+    label: str,
+    task: str,
+    n_episodes: int,
+    seed: int,
+    output: Path,
+    eval_root: Path,
+    conditions: list[str] | None = None,
+    batch_size: int = 1,
+    device: str | None = None,
+    extra: list[str] | None = None,
+) -> dict[str, Any]:
+    """Evaluate every condition, saving ``output`` (and its table) after each; returns this entry."""
+    results = json.loads(output.read_text()) if output.exists() else {}
+    entry = results.setdefault(label, {}).setdefault(task, {})
+    entry.update(
+        {
+            "checkpoint": str(policy_path),
+            "seed": seed,
+            "n_episodes": n_episodes,
+            "date": time.strftime("%Y-%m-%d"),
+        }
+    )
+    rows = entry.setdefault("conditions", {})
+    for condition in conditions or list(CONDITIONS):
+        if not applies(condition, task):
+            rows[condition] = {"skipped": f"nothing in {task} to change"}
+            continue
+        out = eval_root / label / task / condition
+        cmd = eval_command(
+            policy_path, task, condition, out, n_episodes, seed, batch_size, device, extra or []
+        )
+        print(f"[robustness] {label} {task} {condition}: {' '.join(cmd[2:])}", flush=True)
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(
+                f"lerobot-eval failed for condition {condition!r} (exit {proc.returncode}):\n"
+                f"{proc.stderr[-3000:]}"
+            )
+        info = attach_outcomes(out)
+        rows[condition] = {
+            "env": CONDITIONS[condition],
+            "pc_success": info["overall"]["pc_success"],
+            "n_episodes": info["overall"]["n_episodes"],
+            "failures": info["ghcbc_outcomes"]["failures"],
+            "eval_dir": str(out),
+        }
+        output.parent.mkdir(parents=True, exist_ok=True)
+        output.write_text(json.dumps(results, indent=2) + "\n")
+        output.with_suffix(".md").write_text(table(results))
+    return entry
+
+
+def table(results: dict[str, Any]) -> str:
+    """Markdown: one row per checkpoint label and task, success % per condition (n/a where not applicable)."""
+    names = list(CONDITIONS)
+    lines = [
+        "Success % per robustness condition (`lerobot-ghcbc-robustness`; same seeds in every column).",
+        "",
+        "| checkpoint | task | episodes | " + " | ".join(names) + " |",
+        "|---|---|---|" + "---|" * len(names),
+    ]
+    for label, tasks in results.items():
+        for task, entry in tasks.items():
+            cells = []
+            for name in names:
+                row = entry.get("conditions", {}).get(name)
+                cells.append("" if row is None else "n/a" if "skipped" in row else f"{row['pc_success']:.0f}")
+            lines.append(f"| {label} | {task} | {entry['n_episodes']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="lerobot-ghcbc-robustness",
+        description="Evaluate a checkpoint with lerobot-eval under every robustness condition, same seeds.",
+        formatter_class=HelpFormatter,
+        epilog="Arguments after `--` go to every lerobot-eval call (e.g. -- --env.episode_length=40).",
+    )
+    p.add_argument("--policy-path", type=Path, required=True, help="a pretrained_model directory")
+    p.add_argument("--task", required=True, help=f"one of: {', '.join(TASKS)}")
+    p.add_argument("--label", default=None, help="row name in the results (default: the policy type)")
+    p.add_argument("--n-episodes", type=int, default=50)
+    p.add_argument("--seed", type=int, default=100000, help="first seed of every condition")
+    p.add_argument("--batch-size", type=int, default=1, help="lerobot-eval --eval.batch_size")
+    p.add_argument("--device", default=None, help="lerobot-eval --policy.device (default: the checkpoint's)")
+    p.add_argument("--conditions", nargs="+", default=None, help=f"subset of: {', '.join(CONDITIONS)}")
+    p.add_argument("--output", type=Path, default=Path("results/robustness.json"))
+    p.add_argument("--eval-root", type=Path, default=Path("outputs/robustness"), help="lerobot-eval outputs")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    extra = argv[argv.index("--") + 1 :] if "--" in argv else []
+    args = build_parser().parse_args(argv[: argv.index("--")] if "--" in argv else argv)
+    prog = "lerobot-ghcbc-robustness"
+    try:
+        check_choice("--task", args.task, TASKS)
+        for condition in args.conditions or []:
+            check_choice("--conditions", condition, list(CONDITIONS))
+        if not (args.policy_path / "config.json").exists():
+            raise ValueError(f"--policy-path {args.policy_path} has no config.json (a pretrained_model dir?)")
+    except ValueError as e:
+        return fail(prog, e)
+    label = args.label or read_checkpoint(args.policy_path).policy_type or "policy"
+    try:
+        entry = run_suite(
+            args.policy_path, label, args.task, args.n_episodes, args.seed, args.output, args.eval_root,
+            args.conditions, args.batch_size, args.device, extra,
+        )  # fmt: skip
+    except RuntimeError as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        return 1
+    for name, row in entry["conditions"].items():
+        print(f"{name:>26}: " + ("n/a" if "skipped" in row else f"{row['pc_success']:.0f} %"))
+    print(f"-> {args.output} and {args.output.with_suffix('.md')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,57 @@
+"""The robustness command on a tiny checkpoint: real lerobot-eval runs, same seeds per condition, failure
+categories from the env's outcome log matched to lerobot-eval's episodes (issue 13 items 1 and 2)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from lerobot_ghcbc.envs.outcomes import FAILURE_CATEGORIES, OUTCOMES_FILE
+from lerobot_ghcbc.evaluation.failures import failure_counts
+from lerobot_ghcbc.evaluation.robustness import CONDITIONS, applies, main
+
+SEED = 100000
+
+
+def test_suite_writes_results_and_table(checkpoint, tmp_path: Path) -> None:
+    ckpt = checkpoint("ghcbc", "ee_pose", (32, 40), "push_button")
+    output, evals = tmp_path / "results" / "robustness.json", tmp_path / "evals"
+    # 3 episodes in batches of 2 (async workers share the log; lerobot-eval drops the 4th episode).
+    rc = main([
+        "--policy-path", str(ckpt), "--task", "push_button", "--label", "tiny", "--n-episodes", "3",
+        "--seed", str(SEED), "--batch-size", "2", "--device", "cpu", "--conditions", "default", "dimmer",
+        "--output", str(output), "--eval-root", str(evals), "--", "--env.episode_length=4",
+    ])  # fmt: skip
+    assert rc == 0
+    entry = json.loads(output.read_text())["tiny"]["push_button"]
+    assert (entry["seed"], entry["n_episodes"]) == (SEED, 3)
+    for condition in ("default", "dimmer"):
+        row = entry["conditions"][condition]
+        assert row["n_episodes"] == 3 and row["pc_success"] == 0.0  # 4 steps cannot press the button
+        assert list(row["failures"]) == list(FAILURE_CATEGORIES["push_button"])
+        assert sum(row["failures"].values()) == 3
+        eval_dir = Path(row["eval_dir"])
+        assert failure_counts(eval_dir) == row["failures"]
+        assert failure_counts(json.loads((eval_dir / "eval_info.json").read_text())) == row["failures"]
+        lines = [json.loads(line) for line in (eval_dir / OUTCOMES_FILE).read_text().splitlines()]
+        assert sorted(r["seed"] for r in lines) == [SEED, SEED + 1, SEED + 2, SEED + 3]
+        assert {r["lighting"] for r in lines} == {"dimmer" if condition == "dimmer" else "default"}
+        assert {tuple(r["image_size"]) for r in lines} == {(32, 40)}  # rendered at the checkpoint's size
+    table = output.with_suffix(".md").read_text()
+    assert "| tiny | push_button | 3 | 0 | " in table
+
+
+def test_conditions_that_change_nothing_are_skipped() -> None:
+    assert not applies("unseen_colours", "basketball")
+    assert all(applies(name, "sort") for name in CONDITIONS)
+    assert CONDITIONS["default"] == {} and next(iter(CONDITIONS)) == "default"
+
+
+def test_bad_condition_is_a_usage_error(checkpoint, capsys: pytest.CaptureFixture) -> None:
+    ckpt = checkpoint("ghcbc", "ee_pose")
+    assert main(["--policy-path", str(ckpt), "--task", "push_button", "--conditions", "fog"]) == 2
+    assert "--conditions 'fog' is unknown" in capsys.readouterr().err
