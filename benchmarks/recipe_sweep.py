@@ -67,6 +67,11 @@ VARIANTS: dict[str, dict] = {
         "steps": 1600,
         "overrides": {"history_vision_mode": "exact"},
     },
+    "L_resnet18_groupnorm_64x80": {
+        "policy": "ghcbc",
+        "steps": 1600,
+        "overrides": {"vision_backbone": "resnet18", "resize_shape": "[64,80]"},
+    },
     "K_small_cnn_free_bits": {"policy": "ghcbc", "steps": 1600, "overrides": {"kl_free_nats": 0.1}},
     "J_row1_small_cnn": {
         "policy": "ghcbc",
@@ -133,14 +138,20 @@ def step_seconds(log: Path) -> float | None:
 def run_variant(name: str, spec: dict, device: str) -> None:
     out = RUNS / name
     log = RUNS / f"{name}.train.log"
-    if not (out / "checkpoints" / "last").exists():
-        if out.exists():
-            shutil.rmtree(out)
+    state = out / "checkpoints" / "last" / "training_state" / "training_step.json"
+    done = json.loads(state.read_text())["step"] if state.exists() else None
+    if done is None or done < spec["steps"]:
+        cmd = train_command(name, spec, device)
+        if done is not None:  # interrupted: LeRobot resumes the step count and optimiser state
+            config = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+            cmd = [bin_("lerobot-train"), f"--config_path={config}", "--resume=true"]
+        elif out.exists():
+            shutil.rmtree(out)  # started but never checkpointed: nothing to resume from
         RUNS.mkdir(parents=True, exist_ok=True)
         load_before = os.getloadavg()[0]
         start = time.time()
-        with log.open("w") as f:
-            subprocess.run(train_command(name, spec, device), check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
+        with log.open("a") as f:
+            subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
         meta = {"wall_s": round(time.time() - start, 1), "load_before": load_before, "load_after": os.getloadavg()[0]}
         (out / "sweep_meta.json").write_text(json.dumps(meta))
     space = spec.get("space", "ee_pose")
