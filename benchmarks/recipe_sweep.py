@@ -2,14 +2,15 @@
 
     python benchmarks/recipe_sweep.py                 # every variant not measured yet
     python benchmarks/recipe_sweep.py --only A B      # chosen variants
+    python benchmarks/recipe_sweep.py --time          # each variant's speed alone (100 steps), then collect
     python benchmarks/recipe_sweep.py --collect       # results/recipe.json + plot from what is on disk
 
 Each variant trains with `lerobot-train` on the recorded push_button demos (`python
 examples/reproduce.py record --tasks push_button`), saves 4 checkpoints, and each checkpoint is
 scored by `lerobot-eval` on 20 validation episodes (seeds 100000..). Training speed is LeRobot's
 own per-step timing (update + data seconds, averaged over the logged windows, so start-up and
-checkpoint writes are excluded); the CPU load average during the run is stored beside it, because a
-second heavy job distorts speeds here by 8-20x. Scores per variant: CPU-minutes to the first
+checkpoint writes are excluded), measured by `--time` in a short run of each variant with nothing
+else on the CPU, because a second heavy job distorts speeds here by 8-20x. Scores per variant: CPU-minutes to the first
 checkpoint at >= 80 %, and success at a 20-minute training budget (the last checkpoint within it).
 Resumable: a variant whose evaluations exist is not re-run.
 """
@@ -178,6 +179,26 @@ def run_variant(name: str, spec: dict, device: str) -> None:
         tmp.rename(dst)
 
 
+def time_alone(name: str, spec: dict, device: str, steps: int = 100) -> None:
+    """Seconds per step of a variant from a short run of its own with nothing else on the CPU:
+    the sweep's trainings share the cores with evaluations and other work, so their own logged
+    speeds are not fit to report. Writes outputs/recipe/<name>.timing.json."""
+    out = RUNS / f"{name}.timing"
+    shutil.rmtree(out, ignore_errors=True)
+    timed = {**spec, "steps": steps}
+    cmd = [c for c in train_command(name, timed, device) if not c.startswith(("--output_dir", "--save_freq"))]
+    cmd += [f"--output_dir={out}", f"--save_freq={10 * steps}", "--log_freq=25"]
+    log = RUNS / f"{name}.timing.log"
+    load = os.getloadavg()[0]
+    with log.open("w") as f:
+        subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
+    shutil.rmtree(out, ignore_errors=True)
+    result = {"seconds_per_step": step_seconds(log), "steps": steps, "load_before": load,
+              "date": dt.datetime.now().isoformat(timespec="seconds")}  # fmt: skip
+    (RUNS / f"{name}.timing.json").write_text(json.dumps(result))
+    print(f"[sweep] {name}: {result['seconds_per_step']:.3f} s/step alone (load before {load:.2f})", flush=True)
+
+
 def summarise(name: str, spec: dict) -> dict | None:
     out = RUNS / name
     points = []
@@ -189,7 +210,10 @@ def summarise(name: str, spec: dict) -> dict | None:
                        "ci95": list(wilson_interval(k, n))})  # fmt: skip
     if not points:
         return None
-    seconds = step_seconds(RUNS / f"{name}.train.log")
+    timing = RUNS / f"{name}.timing.json"
+    alone = json.loads(timing.read_text()) if timing.exists() else None
+    # CPU-minutes from the speed measured alone when there is one, else the run's own (shared) speed.
+    seconds = alone["seconds_per_step"] if alone else step_seconds(RUNS / f"{name}.train.log")
     meta = json.loads((out / "sweep_meta.json").read_text()) if (out / "sweep_meta.json").exists() else {}
     for p in points:
         p["cpu_minutes"] = round(p["step"] * seconds / 60, 2) if seconds else None
@@ -204,6 +228,7 @@ def summarise(name: str, spec: dict) -> dict | None:
         "overrides": spec.get("overrides", {}),
         "steps": spec["steps"],
         "seconds_per_step": round(seconds, 4) if seconds else None,
+        "seconds_per_step_measured": "alone (short run, nothing else running)" if alone else "during the sweep (CPU shared)",
         "load_average": [meta.get("load_before"), meta.get("load_after")],
         "curve": points,
         "cpu_minutes_to_80": reached[0]["cpu_minutes"] if reached else None,
@@ -226,8 +251,31 @@ def collect() -> Path:
     }
     path = REPO / "results" / "recipe.json"
     write_atomic(path, json.dumps(result, indent=2) + "\n")
+    write_atomic(REPO / "results" / "recipe.md", markdown(entries))
     plot(entries, REPO / "results" / "recipe.png")
     return path
+
+
+def markdown(entries: list[dict]) -> str:
+    """One row per variant: the curve, CPU-minutes to 80 %, success at the 20-minute budget."""
+    rows = [
+        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | CPU-min to 80 % | % at 20 CPU-min |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for e in entries:
+        curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in e["curve"])
+        to_80 = "not reached" if e["cpu_minutes_to_80"] is None else f"{e['cpu_minutes_to_80']:.1f}"
+        covered = e["budget_covered_minutes"]
+        at_budget = (
+            f"{e['success_at_budget']:.0f}"
+            if covered is not None and covered >= BUDGET_MIN and e["success_at_budget"] is not None
+            else f"n/a (trained {covered:.1f} min)" if covered is not None else "n/a"
+        )
+        rows.append(
+            f"| {e['name']} | {e['policy']} | {e['steps']} | {e['seconds_per_step'] or 'n/a'} | {curve} "
+            f"| {to_80} | {at_budget} |"
+        )
+    return "\n".join(rows) + "\n"
 
 
 def plot(entries: list[dict], path: Path) -> None:
@@ -257,12 +305,16 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--only", nargs="+", choices=sorted(VARIANTS), help="variants to run (default: all)")
     p.add_argument("--collect", action="store_true", help="only write results/recipe.json and the plot")
+    p.add_argument("--time", action="store_true", help="time each variant alone (100 steps), then collect")
     p.add_argument("--device", default=None, help="cuda, mps or cpu (default: the best available)")
     a = p.parse_args(argv)
-    if not a.collect:
-        from lerobot_ghcbc.device import best_device
+    from lerobot_ghcbc.device import best_device
 
-        device = a.device or best_device()
+    device = a.device or best_device()
+    if a.time:
+        for name in a.only or list(VARIANTS):
+            time_alone(name, VARIANTS[name], device)
+    elif not a.collect:
         for name in a.only or list(VARIANTS):
             print(f"[sweep] {name}", flush=True)
             run_variant(name, VARIANTS[name], device)
