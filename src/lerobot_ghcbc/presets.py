@@ -4,14 +4,16 @@
     lerobot-train --policy.type=act   $(python -m lerobot_ghcbc.presets act_cpu) ...
 
 - ``paper``: nothing to override; GHCBCConfig's defaults are the paper's Table 3.
-- ``cpu``: GHCBC small enough to train in well under an hour on a 2-core CPU
-  (``configuration_ghcbc.CPU_PRESET``: small CNN, d_model 256, shallower transformers, cached
-  history features). See docs/policy.md for timings.
+- ``cpu``: GHCBC small enough to train in well under an hour on a 2-core CPU (``CPU_PRESET``:
+  small CNN with GroupNorm, d_model 256, shallower transformers, cached history features). See
+  docs/policy.md for timings and results/recipe.json for how it learns.
 - ``cpu_resnet18``: the same with ResNet-18, ACT's backbone.
 - ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
   ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
   constraints from model size.
-- ``act_paper``: ACT at the paper's sizes (chunk 20, temporal ensembling m = 0.01, 7 decoder layers).
+- ``act_paper``: ACT at the paper's sizes (chunk 20, temporal ensembling m = 0.01, 7 decoder layers)
+  with LeRobot's default ImageNet ResNet-18 weights (add ``--policy.pretrained_backbone_weights=null``
+  offline).
 - ``tiny``: smoke tests only (seconds per step); not meant to learn anything.
 """
 
@@ -20,7 +22,28 @@ from __future__ import annotations
 import argparse
 import sys
 
-from lerobot_ghcbc.policy.configuration_ghcbc import CPU_PRESET
+# The one table: every preset is built from these pieces, so a size lives in one place and GHCBC
+# and ACT at "the same sizes" cannot drift apart.
+CPU_TRANSFORMER: dict[str, object] = {  # width and depth of both policies' transformers on a CPU
+    "dim_model": 256,
+    "n_heads": 8,
+    "dim_feedforward": 1024,
+    "n_encoder_layers": 2,
+    "n_decoder_layers": 2,
+}
+CPU_OPTIMISER: dict[str, object] = {"optimizer_lr": 1e-4, "optimizer_lr_backbone": 1e-4}
+# ACT's chunking at the paper's values (GHCBC's defaults already are).
+PAPER_CHUNKING: dict[str, object] = {"chunk_size": 20, "n_action_steps": 1, "temporal_ensemble_coeff": 0.01}
+FROM_SCRATCH: dict[str, object] = {"pretrained_backbone_weights": None}  # offline: no ImageNet download
+
+CPU_PRESET: dict[str, object] = {
+    "vision_backbone": "small_cnn",
+    **FROM_SCRATCH,
+    **CPU_TRANSFORMER,
+    "n_latent_encoder_layers": CPU_TRANSFORMER["n_encoder_layers"],
+    "history_vision_mode": "cached",
+    **CPU_OPTIMISER,
+}
 
 PRESETS: dict[str, dict[str, object]] = {
     "paper": {},
@@ -29,29 +52,15 @@ PRESETS: dict[str, dict[str, object]] = {
     "cpu_resnet18": {**CPU_PRESET, "vision_backbone": "resnet18"},
     "act_cpu": {
         "vision_backbone": "resnet18",
-        "pretrained_backbone_weights": None,
-        "dim_model": 256,
-        "n_heads": 8,
-        "dim_feedforward": 1024,
-        "n_encoder_layers": 2,
-        "n_decoder_layers": 2,
-        "n_vae_encoder_layers": 2,
-        "chunk_size": 20,
-        "n_action_steps": 1,
-        "temporal_ensemble_coeff": 0.01,
-        "optimizer_lr": CPU_PRESET.get("optimizer_lr", 1e-5),
-        "optimizer_lr_backbone": CPU_PRESET.get("optimizer_lr_backbone", 1e-5),
+        **FROM_SCRATCH,
+        **CPU_TRANSFORMER,
+        "n_vae_encoder_layers": CPU_TRANSFORMER["n_encoder_layers"],
+        **PAPER_CHUNKING,
+        **CPU_OPTIMISER,
     },
-    "act_paper": {
-        # ACT at the paper's Table 3 sizes where ACT has the knob (it only takes ResNet backbones).
-        "pretrained_backbone_weights": None,
-        "n_encoder_layers": 4,
-        "n_decoder_layers": 7,
-        "dim_feedforward": 3200,
-        "chunk_size": 20,
-        "n_action_steps": 1,
-        "temporal_ensemble_coeff": 0.01,
-    },
+    # ACT at the paper's Table 3 sizes where ACT has the knob (it takes only ResNets), with LeRobot
+    # ACT's own default of ImageNet weights, as GHCBC's paper default has them.
+    "act_paper": {"n_encoder_layers": 4, "n_decoder_layers": 7, "dim_feedforward": 3200, **PAPER_CHUNKING},
     "tiny": {
         "vision_backbone": "small_cnn",
         "dim_model": 32,

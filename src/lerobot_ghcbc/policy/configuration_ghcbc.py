@@ -49,22 +49,6 @@ THRESHOLD_FIELDS = {"open_threshold": "gripper_open_threshold", "close_threshold
 # Backbones downsample by 32: smaller images leave an empty feature map.
 MIN_IMAGE_SIDE = 32
 
-# The CPU preset (docs/policy.md lists the equivalent `--policy.*` flags).
-CPU_PRESET: dict[str, Any] = {
-    "vision_backbone": "small_cnn",
-    "dim_model": 256,
-    "n_heads": 8,
-    "dim_feedforward": 1024,
-    "n_encoder_layers": 2,
-    "n_decoder_layers": 2,
-    "n_latent_encoder_layers": 2,
-    "pretrained_backbone_weights": None,
-    "history_vision_mode": "cached",
-    "optimizer_lr": 1e-4,
-    "optimizer_lr_backbone": 1e-4,
-}
-
-
 @PreTrainedConfig.register_subclass("ghcbc")
 @dataclass
 class GHCBCConfig(PreTrainedConfig):
@@ -269,7 +253,9 @@ class GHCBCConfig(PreTrainedConfig):
 
     @classmethod
     def cpu_preset(cls, **overrides: Any) -> "GHCBCConfig":
-        """A small GHCBC for CPU training (see CPU_PRESET and docs/policy.md); paper rules unchanged."""
+        """A small GHCBC for CPU training (``lerobot_ghcbc.presets.CPU_PRESET``); paper rules unchanged."""
+        from lerobot_ghcbc.presets import CPU_PRESET  # presets is the one table of sizes
+
         return cls(**{**CPU_PRESET, **overrides})
 
     # -- derived properties ------------------------------------------------------------------
