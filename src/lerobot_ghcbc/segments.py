@@ -14,6 +14,9 @@ tau < s < t, so ``steps_since_toggle(t) = t - tau - 1`` (tau = -1 before the fir
 at t = 0).
 """
 
+import json
+from pathlib import Path
+
 import numpy as np
 import torch
 
@@ -131,3 +134,20 @@ __all__ = [
     "segment_annotations",
     "toggle_steps",
 ]
+
+
+ANNOTATION_INFO = "meta/ghcbc_annotations.json"  # how a dataset's annotations were segmented
+
+
+def write_annotation_info(root: Path, gripper_index: int, thresholds: tuple[float, float]) -> None:
+    """Record how the annotations were segmented (meta/ghcbc_annotations.json), so that training
+    can refuse a policy whose toggle thresholds would segment inference differently."""
+    info = {"gripper_index": gripper_index, "gripper_close_threshold": thresholds[0],
+            "gripper_open_threshold": thresholds[1]}  # fmt: skip
+    (Path(root) / ANNOTATION_INFO).write_text(json.dumps(info, indent=2) + "\n")
+
+
+def read_annotation_info(root: str | Path | None) -> dict | None:
+    """What :func:`write_annotation_info` stored, or None (another tool's or an older dataset)."""
+    path = None if root is None else Path(root) / ANNOTATION_INFO
+    return json.loads(path.read_text()) if path is not None and path.is_file() else None

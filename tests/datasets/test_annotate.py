@@ -1,6 +1,7 @@
 """`lerobot-ghcbc-annotate` reproduces the recorder's annotations on a dataset that lacks them, and
 works on other layouts (no EE pose, another gripper channel, state = EE pose, a 4-D state)."""
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from lerobot_ghcbc.constants import (
 )
 from lerobot_ghcbc.datasets import annotate
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
-from lerobot_ghcbc.segments import segment_annotations
+from lerobot_ghcbc.segments import read_annotation_info, segment_annotations
 
 ANNOTATIONS = [REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE]
 
@@ -153,3 +154,39 @@ def test_missing_ee_pose_key_names_the_flag(tmp_path, capsys):
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert "--ee-pose-key 'observation.ee_pose'" in last and "'none'" in last
     assert not (tmp_path / "src_ghcbc").exists()
+
+
+def test_thresholds_are_recorded_and_checked_by_the_policy(tmp_path, capsys):
+    """Other toggle thresholds segment the annotations, land in meta/ghcbc_annotations.json and in
+    the printed flags; a policy with other thresholds is refused before training."""
+    make_foreign_dataset(tmp_path / "src", state_dim=8, ee_pose=False, gripper_index=7)
+    argv = ["--root", str(tmp_path / "src"), "--gripper-close-threshold", "0.7", "--gripper-open-threshold", "0.3"]
+    assert annotate.main(argv) == 0
+    out = tmp_path / "src_ghcbc"
+    flags = _flag_values(capsys.readouterr().out)
+    assert (flags["policy.gripper_close_threshold"], flags["policy.gripper_open_threshold"]) == ("0.7", "0.3")
+    info = read_annotation_info(out)
+    assert (info["gripper_close_threshold"], info["gripper_open_threshold"]) == (0.7, 0.3)
+    written = LeRobotDataset("local/src", root=out)
+    features = dataset_to_policy_features(written.meta.features)
+    make = partial(
+        GHCBCConfig,
+        vision_backbone="small_cnn",
+        resize_shape=(32, 32),
+        pose_input="joint",
+        input_features={k: f for k, f in features.items() if f.type is not FeatureType.ACTION},
+        output_features={ACTION: features[ACTION]},
+    )
+    make(gripper_close_threshold=0.7, gripper_open_threshold=0.3).check_dataset_annotations(
+        written.meta.features, str(out)
+    )
+    with pytest.raises(ValueError, match=r"--policy\.gripper_close_threshold=0\.7"):
+        make().check_dataset_annotations(written.meta.features, str(out))
+    assert annotate.main([*argv[:2], "--output-root", str(tmp_path / "y"), "--gripper-open-threshold", "0.9"]) == 2
+    assert "--gripper-open-threshold" in capsys.readouterr().err
+
+
+def test_recorder_records_its_thresholds(record_dataset):
+    root, _ = record_dataset("push_button")
+    info = read_annotation_info(root)
+    assert (info["gripper_close_threshold"], info["gripper_open_threshold"]) == (0.6, 0.4)

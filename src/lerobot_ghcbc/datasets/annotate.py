@@ -27,7 +27,7 @@ from lerobot_ghcbc.constants import (
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
 )
-from lerobot_ghcbc.datasets.features import annotate_episode
+from lerobot_ghcbc.datasets.features import annotate_episode, write_annotation_info
 from lerobot_ghcbc.datasets.storage import (
     INFO_FILE,
     atomic_output_dir,
@@ -126,8 +126,10 @@ def compute_annotations(
     state_key: str = OBS_STATE,
     ee_pose_key: str | None = OBS_EE_POSE,
     gripper_index: int | str = GRIPPER_INDEX,
+    thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD),
 ) -> dict[str, np.ndarray]:
-    """(N, D) float32 annotations for every frame of `dataset` (a `LeRobotDataset`), in frame order."""
+    """(N, D) float32 annotations for every frame of `dataset` (a `LeRobotDataset`), in frame order,
+    segmented at the gripper toggles of the (close, open) ``thresholds``."""
     keys = resolve_keys(dataset.meta.features, action_key, state_key, ee_pose_key, gripper_index)
     columns = _low_dim_columns(dataset, keys)
     episodes = columns["episode_index"]
@@ -140,6 +142,7 @@ def compute_annotations(
                 np.asarray(columns[keys.state_key][rows], dtype=np.float32),
                 np.asarray(columns[keys.ee_pose_key][rows], dtype=np.float32) if keys.ee_pose_key else None,
                 gripper_index=keys.gripper_index,
+                thresholds=thresholds,
             )
         )
     return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
@@ -158,12 +161,14 @@ def _low_dim_columns(dataset, keys: AnnotationKeys) -> dict[str, np.ndarray]:
     return columns
 
 
-def count_toggles(dataset, keys: AnnotationKeys) -> tuple[int, float, float]:
+def count_toggles(
+    dataset, keys: AnnotationKeys, thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD)
+) -> tuple[int, float, float]:
     """Gripper toggles over all episodes, and the command's min and max (to explain zero toggles)."""
     columns = _low_dim_columns(dataset, keys)
     command = np.asarray(columns[keys.action_key], dtype=np.float32)[:, keys.gripper_index]
     episodes = columns["episode_index"]
-    toggles = sum(len(toggle_steps(command[episodes == ep])) for ep in np.unique(episodes))
+    toggles = sum(len(toggle_steps(command[episodes == ep], *thresholds)) for ep in np.unique(episodes))
     return toggles, float(command.min()), float(command.max())
 
 
@@ -192,8 +197,16 @@ def check_separate(root: Path, output_root: Path) -> None:
         )
 
 
-def write_annotated(dataset, output_root: Path, output_repo_id: str, overwrite: bool, **keys) -> Path:
-    """`dataset` plus its GHCBC annotations, written atomically to `output_root`."""
+def write_annotated(
+    dataset,
+    output_root: Path,
+    output_repo_id: str,
+    overwrite: bool,
+    thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD),
+    **keys,
+) -> Path:
+    """`dataset` plus its GHCBC annotations, written atomically to `output_root`, with the toggle
+    thresholds they were segmented at (`meta/ghcbc_annotations.json`)."""
     from lerobot.datasets.compute_stats import get_feature_stats
     from lerobot.datasets.dataset_tools import add_features
     from lerobot.datasets.io_utils import load_stats, write_stats
@@ -206,7 +219,7 @@ def write_annotated(dataset, output_root: Path, output_repo_id: str, overwrite: 
             f"--root {dataset.root} already holds the GHCBC annotations {present}; expected a dataset "
             "without them (train on this one directly)"
         )
-    annotations = compute_annotations(dataset, **keys)
+    annotations = compute_annotations(dataset, thresholds=thresholds, **keys)
     new_features = {
         key: (values, {"dtype": "float32", "shape": (values.shape[1],), "names": None})
         for key, values in annotations.items()
@@ -218,6 +231,7 @@ def write_annotated(dataset, output_root: Path, output_repo_id: str, overwrite: 
         for key, values in annotations.items():
             stats[key] = get_feature_stats(values, axis=0, keepdims=False)
         write_stats(stats, staging)
+        write_annotation_info(staging, int(resolve_keys(dataset.meta.features, **keys).gripper_index), thresholds)
     return output_root
 
 
@@ -232,7 +246,12 @@ def load_dataset(repo_id: str, root: Path):
     return LeRobotDataset(repo_id, root=root, video_backend="pyav")
 
 
-def train_flags(keys: AnnotationKeys, output_root: Path, repo_id: str) -> list[str]:
+def train_flags(
+    keys: AnnotationKeys,
+    output_root: Path,
+    repo_id: str,
+    thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD),
+) -> list[str]:
     """The `lerobot-train` flags that make GHCBC read what was written (defaults left out)."""
     flags = [f"--dataset.repo_id={repo_id}", f"--dataset.root={output_root}"]
     if keys.state_key != OBS_STATE:
@@ -243,6 +262,10 @@ def train_flags(keys: AnnotationKeys, output_root: Path, repo_id: str) -> list[s
         flags.append(f"--policy.ee_pose_key={keys.ee_pose_key}")
     if keys.gripper_index != GRIPPER_INDEX:
         flags.append(f"--policy.gripper_index={keys.gripper_index}")
+    if thresholds[0] != DEFAULT_CLOSE_THRESHOLD:
+        flags.append(f"--policy.gripper_close_threshold={thresholds[0]}")
+    if thresholds[1] != DEFAULT_OPEN_THRESHOLD:
+        flags.append(f"--policy.gripper_open_threshold={thresholds[1]}")
     return flags
 
 
@@ -261,6 +284,18 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"new dataset directory; default: <root>{OUTPUT_SUFFIX} beside the source",
     )
     p.add_argument("--output-repo-id", default=None, help="default: the source repo id")
+    p.add_argument(
+        "--gripper-close-threshold",
+        type=float,
+        default=DEFAULT_CLOSE_THRESHOLD,
+        help="gripper command that closes (paper: 0.6); train with the same --policy.gripper_close_threshold",
+    )
+    p.add_argument(
+        "--gripper-open-threshold",
+        type=float,
+        default=DEFAULT_OPEN_THRESHOLD,
+        help="gripper command that opens (paper: 0.4); train with the same --policy.gripper_open_threshold",
+    )
     p.add_argument(
         "--overwrite", action="store_true", help="replace an existing --output-root dataset (nothing else)"
     )
@@ -305,24 +340,30 @@ def main(argv: list[str] | None = None) -> int:
         keys = resolve_keys(
             dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
         )
+        thresholds = (args.gripper_close_threshold, args.gripper_open_threshold)
+        if not 0 <= thresholds[1] <= thresholds[0] <= 1:
+            raise UsageError(
+                f"--gripper-open-threshold {thresholds[1]} / --gripper-close-threshold {thresholds[0]}: "
+                "expected 0 <= open <= close <= 1 (paper: 0.4 / 0.6)"
+            )
         out = write_annotated(
-            dataset, output_root, args.output_repo_id or repo_id, args.overwrite, **vars(keys)
+            dataset, output_root, args.output_repo_id or repo_id, args.overwrite, thresholds, **vars(keys)
         )
     except (ValueError, OSError) as e:  # OSError: e.g. a read-only or full --output-root disk
         return fail(PROG, e)
-    toggles, low, high = count_toggles(dataset, keys)
+    toggles, low, high = count_toggles(dataset, keys, thresholds)
     print(
         f"Wrote the annotated dataset to {out} ({toggles} gripper toggles on {keys.action_key}[{keys.gripper_index}])"
     )
     if toggles == 0:
         print(
             f"note: no gripper toggle found: {keys.action_key}[{keys.gripper_index}] spans [{low:.3g}, {high:.3g}], "
-            f"the toggles need a command above {DEFAULT_CLOSE_THRESHOLD} / below {DEFAULT_OPEN_THRESHOLD}; "
+            f"the toggles need a command above {thresholds[0]} / below {thresholds[1]}; "
             "check --gripper-index"
         )
     print(
         "Train on it with: lerobot-train --policy.type=ghcbc "
-        + " ".join(train_flags(keys, out, args.output_repo_id or repo_id))
+        + " ".join(train_flags(keys, out, args.output_repo_id or repo_id, thresholds))
     )
     return 0
 

@@ -11,7 +11,10 @@ from lerobot_ghcbc.constants import (
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
 )
-from lerobot_ghcbc.segments import segment_annotations
+from lerobot_ghcbc.segments import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, segment_annotations
+from lerobot_ghcbc.segments import (
+    write_annotation_info as write_annotation_info,  # the recorder's and annotator's
+)
 from lerobot_ghcbc.world import (
     ACTION_DIM,
     ACTION_NAMES,
@@ -61,13 +64,15 @@ def annotate_episode(
     state: np.ndarray,
     ee_pose: np.ndarray | None,
     gripper_index: int = GRIPPER_INDEX,
+    thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD),
 ) -> dict[str, np.ndarray]:
-    """GHCBC annotations of one episode: (T, A) actions, (T, S) states, (T, P) EE poses or None.
+    """GHCBC annotations of one episode: (T, A) actions, (T, S) states, (T, P) EE poses or None,
+    segmented at the gripper toggles of the (close, open) ``thresholds``.
 
     The one place the recorder and `lerobot-ghcbc-annotate` turn an episode into annotations, so both
     produce the same values; the segmentation rule itself is `lerobot_ghcbc.segments`, shared with the policy.
     """
-    out = segment_annotations(action[:, gripper_index], state, ee_pose)
+    out = segment_annotations(action[:, gripper_index], state, ee_pose, *thresholds)
     return {key: np.asarray(value, dtype=np.float32) for key, value in out.items()}
 
 

@@ -28,7 +28,7 @@ from lerobot_ghcbc.constants import (
     TASKS,
     WRIST_CAMERA,
 )
-from lerobot_ghcbc.datasets.features import annotate_episode, sawyer_features
+from lerobot_ghcbc.datasets.features import annotate_episode, sawyer_features, write_annotation_info
 from lerobot_ghcbc.datasets.storage import (
     DatasetExistsError,
     atomic_output_dir,
@@ -40,7 +40,8 @@ from lerobot_ghcbc.datasets.storage import (
 from lerobot_ghcbc.envs.perturbations import check_image_size
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.experts.rollout import rollout
-from lerobot_ghcbc.world import WRIST_IMAGE_SIZE, check_choice
+from lerobot_ghcbc.segments import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD
+from lerobot_ghcbc.world import GRIPPER_INDEX, WRIST_IMAGE_SIZE, check_choice
 
 IMAGE_MODES = ("video", "png")
 # AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
@@ -219,6 +220,7 @@ def record(cfg: RecordConfig) -> dict:
             "image_size": list(cfg.image_size),
         }
         (staging / RECORDING_INFO).write_text(json.dumps(info, indent=2))
+        write_annotation_info(staging, GRIPPER_INDEX, (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD))
     summary = {
         "task": cfg.task,
         "action_space": cfg.action_space,

@@ -24,6 +24,7 @@ from lerobot_ghcbc.errors import surface_config_errors
 from lerobot_ghcbc.policy import processor_steps  # noqa: F401  (registers the reference normaliser)
 from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS, resolve_norm
 from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
+from lerobot_ghcbc.segments import read_annotation_info
 
 POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
 LATENTS = ("cvae", "none", "hcbc_actions", "hcbc_actions_images")
@@ -385,6 +386,18 @@ class GHCBCConfig(PreTrainedConfig):
     @surface_config_errors("policy")
     def check_dataset_annotations(self, dataset_features: dict[str, Any], root: str | None) -> None:
         """Before training: the dataset carries :meth:`annotation_keys` (else say how to add them)."""
+        info = read_annotation_info(root)
+        if info is not None and self.annotation_keys():
+            recorded = (info.get("gripper_close_threshold"), info.get("gripper_open_threshold"))
+            if recorded != (self.gripper_close_threshold, self.gripper_open_threshold):
+                raise ValueError(
+                    f"gripper_close_threshold={self.gripper_close_threshold}, gripper_open_threshold="
+                    f"{self.gripper_open_threshold}, but the dataset at {root} was segmented at close "
+                    f"{recorded[0]} / open {recorded[1]}: training segments would disagree with inference's; "
+                    f"pass --policy.gripper_close_threshold={recorded[0]} --policy.gripper_open_threshold="
+                    f"{recorded[1]}, or re-annotate with lerobot-ghcbc-annotate --gripper-close-threshold/"
+                    "--gripper-open-threshold."
+                )
         missing = [key for key in self.annotation_keys() if key not in dataset_features]
         if missing:
             root = root or "<dataset root>"
