@@ -23,19 +23,17 @@ from lerobot_ghcbc.constants import (
 )
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.pose_vectors import segment_annotations
+from lerobot_ghcbc.presets import PRESETS
 
 IMAGE_SHAPE = (32, 40, 3)  # H, W, C: the smallest the backbones accept
+# The tiny preset of lerobot_ghcbc.presets (the one table), with what these tests pin down on top:
+# exact history, two decoder layers, a 4-d latent and a chunk of 5 (the artifact depends on them).
 TINY = {
-    "vision_backbone": "small_cnn",
-    "dim_model": 32,
-    "n_heads": 2,
-    "dim_feedforward": 64,
-    "n_encoder_layers": 1,
+    **PRESETS["tiny"],
     "n_decoder_layers": 2,
-    "n_latent_encoder_layers": 1,
     "latent_dim": 4,
-    "history_length": 4,
     "chunk_size": 5,
+    "history_vision_mode": "exact",
     "device": "cpu",
     "push_to_hub": False,
 }
