@@ -44,8 +44,9 @@ BUDGET_MIN = 20.0
 TARGET = 80.0
 N_CHECKPOINTS = 4
 
-# name -> what differs from the CPU preset (small CNN with GroupNorm, d 256, 120 x 160, lr 1e-4,
-# constant schedule, batch 8, 50 demos, cached history). `policy` act = LeRobot's ACT.
+# name -> what differs from the sweep's base, the `cpu_small_cnn` preset (small CNN with GroupNorm,
+# d 256, 120 x 160, lr 1e-4, constant schedule, batch 8, 50 demos, cached history); `policy` act is
+# LeRobot's ACT with the `act_cpu` preset. The winner became the `cpu` preset.
 VARIANTS: dict[str, dict] = {
     "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
     "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
@@ -63,9 +64,9 @@ VARIANTS: dict[str, dict] = {
         "overrides": {"vision_backbone": "resnet18", "backbone_norm": "frozen_batch_norm"},
     },
     "H_act_resnet18": {"policy": "act", "steps": 800},
-    "I_small_cnn_exact_history": {
+    "I_small_cnn_exact_history": {  # 21 frames per sample through the trunk: compare with A at step 800
         "policy": "ghcbc",
-        "steps": 1600,
+        "steps": 800,
         "overrides": {"history_vision_mode": "exact"},
     },
     "L_resnet18_groupnorm_64x80": {
@@ -73,12 +74,17 @@ VARIANTS: dict[str, dict] = {
         "steps": 1600,
         "overrides": {"vision_backbone": "resnet18", "resize_shape": "[64,80]"},
     },
+    "M_resnet18_groupnorm_cosine": {
+        "policy": "ghcbc",
+        "steps": 1000,
+        "overrides": {"vision_backbone": "resnet18", "scheduler": "cosine"},
+    },
     "K_small_cnn_free_bits": {"policy": "ghcbc", "steps": 1600, "overrides": {"kl_free_nats": 0.1}},
-    "J_row1_small_cnn": {
+    "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
-        "steps": 1600,
-        "overrides": {"pose_input": "joint", "latent": "cvae", "ee_pose_key": "null"},
+        "steps": 800,
+        "overrides": {"vision_backbone": "resnet18", "pose_input": "joint", "latent": "cvae", "ee_pose_key": None},
     },
 }
 
@@ -102,7 +108,7 @@ def train_command(name: str, spec: dict, device: str) -> list[str]:
     space = spec.get("space", "ee_pose")
     root = DATA / f"{TASK}_{space}"
     steps = spec["steps"]
-    preset = "act_cpu" if spec["policy"] == "act" else "cpu"
+    preset = "act_cpu" if spec["policy"] == "act" else "cpu_small_cnn"  # the sweep's base
     flags = {**PRESETS[preset], **spec.get("overrides", {})}
     cmd = [
         bin_("lerobot-train"),
@@ -259,8 +265,8 @@ def collect() -> Path:
 def markdown(entries: list[dict]) -> str:
     """One row per variant: the curve, CPU-minutes to 80 %, success at the 20-minute budget."""
     rows = [
-        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | CPU-min to 80 % | % at 20 CPU-min |",
-        "|---|---|---|---|---|---|---|",
+        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | best % (95 % CI) | CPU-min to 80 % | % at 20 CPU-min |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
         curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in e["curve"])
@@ -271,9 +277,11 @@ def markdown(entries: list[dict]) -> str:
             if covered is not None and covered >= BUDGET_MIN and e["success_at_budget"] is not None
             else f"n/a (trained {covered:.1f} min)" if covered is not None else "n/a"
         )
+        best = max(e["curve"], key=lambda p: (p["pc_success"], -p["step"]))
+        best_cell = f"{best['pc_success']:.0f} ({best['ci95'][0]:.0f}-{best['ci95'][1]:.0f}) at {best['step']}"
         rows.append(
             f"| {e['name']} | {e['policy']} | {e['steps']} | {e['seconds_per_step'] or 'n/a'} | {curve} "
-            f"| {to_80} | {at_budget} |"
+            f"| {best_cell} | {to_80} | {at_budget} |"
         )
     return "\n".join(rows) + "\n"
 

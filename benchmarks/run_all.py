@@ -31,25 +31,25 @@ FROM_SCRATCH = {"pretrained_backbone_weights": None}
 # (label, policy, preset, extra overrides, baseline label for the ratio)
 TRAIN_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
-    ("ghcbc cpu_resnet18, cached history", "ghcbc", "cpu_resnet18", {}, "act (act_cpu)"),
-    ("ghcbc cpu_resnet18, exact history", "ghcbc", "cpu_resnet18", {"history_vision_mode": "exact"}, "act (act_cpu)"),
-    ("ghcbc cpu preset (small_cnn), cached", "ghcbc", "cpu", {}, "act (act_cpu)"),
-    ("act (act_paper, d512)", "act", "act_paper", {}, None),
+    ("ghcbc cpu (resnet18, GroupNorm), cached history", "ghcbc", "cpu", {}, "act (act_cpu)"),
+    ("ghcbc cpu (resnet18, GroupNorm), exact history", "ghcbc", "cpu", {"history_vision_mode": "exact"}, "act (act_cpu)"),
+    ("ghcbc cpu_small_cnn, cached", "ghcbc", "cpu_small_cnn", {}, "act (act_cpu)"),
+    ("act (act_paper, d512)", "act", "act_paper", FROM_SCRATCH, None),
     ("ghcbc paper sizes + resnet18, cached", "ghcbc", "paper", {"vision_backbone": "resnet18", "history_vision_mode": "cached", **FROM_SCRATCH}, "act (act_paper, d512)"),
     ("ghcbc paper sizes + resnet18, exact", "ghcbc", "paper", {"vision_backbone": "resnet18", **FROM_SCRATCH}, "act (act_paper, d512)"),
 ]  # fmt: skip
 # lerobot-train itself, loader included (what a user's run gets), at the README's num_workers.
 E2E_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
-    ("ghcbc cpu_resnet18, cached history", "ghcbc", "cpu_resnet18", {}, "act (act_cpu)"),
-    ("ghcbc cpu_resnet18, exact history", "ghcbc", "cpu_resnet18", {"history_vision_mode": "exact"}, "act (act_cpu)"),
-    ("ghcbc cpu preset (small_cnn), cached", "ghcbc", "cpu", {}, "act (act_cpu)"),
+    ("ghcbc cpu (resnet18, GroupNorm), cached history", "ghcbc", "cpu", {}, "act (act_cpu)"),
+    ("ghcbc cpu (resnet18, GroupNorm), exact history", "ghcbc", "cpu", {"history_vision_mode": "exact"}, "act (act_cpu)"),
+    ("ghcbc cpu_small_cnn, cached", "ghcbc", "cpu_small_cnn", {}, "act (act_cpu)"),
 ]  # fmt: skip
 E2E_WORKERS = 1  # the README's --num_workers
 LATENCY_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
-    ("ghcbc cpu_resnet18", "ghcbc", "cpu_resnet18", {}, "act (act_cpu)"),
-    ("act (act_paper, d512)", "act", "act_paper", {}, None),
+    ("ghcbc cpu (resnet18, GroupNorm)", "ghcbc", "cpu", {}, "act (act_cpu)"),
+    ("act (act_paper, d512)", "act", "act_paper", FROM_SCRATCH, None),
     ("ghcbc paper sizes + resnet18", "ghcbc", "paper", {"vision_backbone": "resnet18", **FROM_SCRATCH}, "act (act_paper, d512)"),
 ]  # fmt: skip
 

@@ -4,10 +4,10 @@
     lerobot-train --policy.type=act   $(python -m lerobot_ghcbc.presets act_cpu) ...
 
 - ``paper``: nothing to override; GHCBCConfig's defaults are the paper's Table 3.
-- ``cpu``: GHCBC small enough to train in well under an hour on a 2-core CPU (``CPU_PRESET``:
-  small CNN with GroupNorm, d_model 256, shallower transformers, cached history features). See
-  docs/policy.md for timings and results/recipe.json for how it learns.
-- ``cpu_resnet18``: the same with ResNet-18, ACT's backbone.
+- ``cpu``: the CPU recipe found by measurement (``CPU_PRESET``, results/recipe.json): ResNet-18
+  trained from scratch with GroupNorm, d_model 256, shallower transformers, cached history
+  features, lr 1e-4. ``cpu_resnet18`` is its earlier name.
+- ``cpu_small_cnn``: the same with a small CNN, cheaper per step but slower to learn.
 - ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
   ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
   constraints from model size.
@@ -36,8 +36,10 @@ CPU_OPTIMISER: dict[str, object] = {"optimizer_lr": 1e-4, "optimizer_lr_backbone
 PAPER_CHUNKING: dict[str, object] = {"chunk_size": 20, "n_action_steps": 1, "temporal_ensemble_coeff": 0.01}
 FROM_SCRATCH: dict[str, object] = {"pretrained_backbone_weights": None}  # offline: no ImageNet download
 
+# The CPU recipe (benchmarks/recipe_sweep.py, results/recipe.json): ResNet-18 trained from scratch
+# with GroupNorm at 120 x 160 learnt push_button fastest per CPU-minute of every variant measured.
 CPU_PRESET: dict[str, object] = {
-    "vision_backbone": "small_cnn",
+    "vision_backbone": "resnet18",
     **FROM_SCRATCH,
     **CPU_TRANSFORMER,
     "n_latent_encoder_layers": CPU_TRANSFORMER["n_encoder_layers"],
@@ -48,8 +50,10 @@ CPU_PRESET: dict[str, object] = {
 PRESETS: dict[str, dict[str, object]] = {
     "paper": {},
     "cpu": dict(CPU_PRESET),
-    # The CPU preset with ACT's backbone: for side-by-side comparisons that hold the backbone equal.
-    "cpu_resnet18": {**CPU_PRESET, "vision_backbone": "resnet18"},
+    # Earlier name of the same preset, kept so existing commands and results stay valid.
+    "cpu_resnet18": dict(CPU_PRESET),
+    # The first CPU preset: a small CNN (GroupNorm) is cheaper per step but learnt far slower.
+    "cpu_small_cnn": {**CPU_PRESET, "vision_backbone": "small_cnn"},
     "act_cpu": {
         "vision_backbone": "resnet18",
         **FROM_SCRATCH,

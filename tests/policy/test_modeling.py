@@ -310,7 +310,8 @@ def test_other_datasets_single_image_and_state_only():
 def test_cpu_preset():
     inputs, outputs = policy_features()
     config = GHCBCConfig.cpu_preset(input_features=inputs, output_features=outputs)
-    assert config.vision_backbone == "small_cnn" and config.history_vision_mode == "cached"
+    assert config.vision_backbone == "resnet18" and config.history_vision_mode == "cached"
+    assert (config.pretrained_backbone_weights, config.backbone_norm) == (None, "group_norm")
     assert config.chunk_size == 20 and config.history_length == 20
 
 
