@@ -47,6 +47,8 @@ N_CHECKPOINTS = 4
 # name -> what differs from the sweep's base, the `cpu_small_cnn` preset (small CNN with GroupNorm,
 # d 256, 120 x 160, lr 1e-4, constant schedule, batch 8, 50 demos, cached history); `policy` act is
 # LeRobot's ACT with the `act_cpu` preset. The winner became the `cpu` preset.
+# Spelled out, so that retuning the presets (the winner became `cpu`) never rewrites what was swept.
+SWEEP_BASE: dict[str, object] = {**PRESETS["cpu_small_cnn"], "scheduler": "constant"}
 VARIANTS: dict[str, dict] = {
     "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
     "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
@@ -108,8 +110,8 @@ def train_command(name: str, spec: dict, device: str) -> list[str]:
     space = spec.get("space", "ee_pose")
     root = DATA / f"{TASK}_{space}"
     steps = spec["steps"]
-    preset = "act_cpu" if spec["policy"] == "act" else "cpu_small_cnn"  # the sweep's base
-    flags = {**PRESETS[preset], **spec.get("overrides", {})}
+    base = PRESETS["act_cpu"] if spec["policy"] == "act" else SWEEP_BASE
+    flags = {**base, **spec.get("overrides", {})}
     cmd = [
         bin_("lerobot-train"),
         f"--policy.type={spec['policy']}",

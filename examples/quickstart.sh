@@ -2,18 +2,27 @@
 # The whole pipeline on a small default that finishes in minutes on a laptop CPU:
 # record expert demos -> train GHCBC (CPU preset) with lerobot-train -> evaluate with lerobot-eval.
 # Sets up its own environment (.venv) first. Override the defaults with environment variables:
-#   TASK=push_button EPISODES=10 STEPS=1500 EVAL_EPISODES=10 OUT=outputs/quickstart bash examples/quickstart.sh
+#   TASK=push_button EPISODES=50 STEPS=1000 EVAL_EPISODES=20 PRESET=cpu DEVICE=cuda OUT=outputs/quickstart \
+#       bash examples/quickstart.sh
+# DEVICE defaults to the best available (cuda > mps > cpu); the video decoder to torchcodec where
+# the system FFmpeg libraries load, else pyav.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 
 TASK="${TASK:-push_button}"
-EPISODES="${EPISODES:-10}"
-STEPS="${STEPS:-1500}"
-EVAL_EPISODES="${EVAL_EPISODES:-10}"
+EPISODES="${EPISODES:-50}"
+STEPS="${STEPS:-1000}"
+EVAL_EPISODES="${EVAL_EPISODES:-20}"
+PRESET="${PRESET:-cpu}"
 OUT="${OUT:-outputs/quickstart}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled
+# One progress bar per long job: tqdm hides bars that end within 30 s (lerobot-eval's per-rollout
+# bars), and it reads this only from the environment.
+export TQDM_DELAY="${TQDM_DELAY:-30}"
 BIN=.venv/bin
+DEVICE="${DEVICE:-$("$BIN/python" -m lerobot_ghcbc.device)}"
+DECODER="$("$BIN/python" -m lerobot_ghcbc.datasets.video)"
 DATA="$OUT/data_${TASK}"
 RUN="$OUT/train_${TASK}"
 EVAL="$OUT/eval_${TASK}"
@@ -26,23 +35,33 @@ fi
 if [ ! -f "$RUN/checkpoints/last/pretrained_model/model.safetensors" ]; then
     rm -rf "$RUN"
     # shellcheck disable=SC2046  # the preset is a list of --policy.* flags
-    "$BIN/lerobot-train" --policy.type=ghcbc $("$BIN/python" -m lerobot_ghcbc.presets cpu) \
-        --dataset.repo_id="local/quickstart_${TASK}" --dataset.root="$DATA" --dataset.video_backend=pyav \
-        --policy.device=cpu --policy.push_to_hub=false --wandb.enable=false \
+    "$BIN/lerobot-train" --policy.type=ghcbc $("$BIN/python" -m lerobot_ghcbc.presets "$PRESET") \
+        --dataset.repo_id="local/quickstart_${TASK}" --dataset.root="$DATA" --dataset.video_backend="$DECODER" \
+        --policy.device="$DEVICE" --policy.push_to_hub=false --wandb.enable=false \
         --steps="$STEPS" --save_freq="$STEPS" --batch_size=8 --num_workers=1 --log_freq=100 \
         --output_dir="$RUN"
 fi
 
 rm -rf "$EVAL"
-"$BIN/lerobot-eval" --policy.path="$RUN/checkpoints/last/pretrained_model" --policy.device=cpu \
+"$BIN/lerobot-eval" --policy.path="$RUN/checkpoints/last/pretrained_model" --policy.device="$DEVICE" \
     --env.type=ghcbc_sawyer --env.task="$TASK" --eval.n_episodes="$EVAL_EPISODES" --eval.batch_size=2 \
     --seed=100000 --output_dir="$EVAL"
 
-"$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" <<'EOF'
+# The blind floor: the demos' mean trajectory replayed open loop on the same seeds.
+FLOOR="$OUT/blind_floor_${TASK}.json"
+[ -f "$FLOOR" ] || "$BIN/lerobot-ghcbc-blind-floor" --root "$DATA" --task "$TASK" \
+    --n-episodes "$EVAL_EPISODES" --seed 100000 --output "$FLOOR"
+
+"$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" "$FLOOR" "$TASK" <<'EOF'
 import json, sys, time
 info = json.load(open(sys.argv[1]))["overall"]
+floor = json.load(open(sys.argv[5]))[sys.argv[6]]
 print(f"\n== quickstart done in {(time.time() - float(sys.argv[4])) / 60:.1f} min ==")
 print(f"success rate: {info['pc_success']:.1f}% over {info['n_episodes']} episodes (seeds 100000..)")
+print(f"blind floor:  {floor['pc_success']:.1f}% (the demos' mean trajectory, same seeds)")
+from lerobot_ghcbc.evaluation.failures import failure_counts
+failures = ", ".join(f"{k} {v}" for k, v in failure_counts(sys.argv[3]).items() if v)
+print(f"failures:     {failures or 'none'} (episodes per category, from the simulator)")
 print(f"checkpoint:   {sys.argv[2]}/checkpoints/last/pretrained_model")
 print(f"videos:       {sys.argv[3]}/videos")
 EOF

@@ -6,7 +6,7 @@
 - ``paper``: nothing to override; GHCBCConfig's defaults are the paper's Table 3.
 - ``cpu``: the CPU recipe found by measurement (``CPU_PRESET``, results/recipe.json): ResNet-18
   trained from scratch with GroupNorm, d_model 256, shallower transformers, cached history
-  features, lr 1e-4. ``cpu_resnet18`` is its earlier name.
+  features, lr 1e-4 with a cosine decay over the run. ``cpu_resnet18`` is its earlier name.
 - ``cpu_small_cnn``: the same with a small CNN, cheaper per step but slower to learn.
 - ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
   ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
@@ -37,7 +37,8 @@ PAPER_CHUNKING: dict[str, object] = {"chunk_size": 20, "n_action_steps": 1, "tem
 FROM_SCRATCH: dict[str, object] = {"pretrained_backbone_weights": None}  # offline: no ImageNet download
 
 # The CPU recipe (benchmarks/recipe_sweep.py, results/recipe.json): ResNet-18 trained from scratch
-# with GroupNorm at 120 x 160 learnt push_button fastest per CPU-minute of every variant measured.
+# with GroupNorm at 120 x 160 learnt push_button fastest per CPU-minute of every variant measured;
+# the cosine schedule (LeRobot's, scaled to the run) steadied the last checkpoints.
 CPU_PRESET: dict[str, object] = {
     "vision_backbone": "resnet18",
     **FROM_SCRATCH,
@@ -45,6 +46,7 @@ CPU_PRESET: dict[str, object] = {
     "n_latent_encoder_layers": CPU_TRANSFORMER["n_encoder_layers"],
     "history_vision_mode": "cached",
     **CPU_OPTIMISER,
+    "scheduler": "cosine",
 }
 
 PRESETS: dict[str, dict[str, object]] = {
