@@ -88,7 +88,11 @@ def main(argv: list[str] | None = None) -> None:
     for backend in backends:
         for mode in a.modes:
             for w in a.workers:
-                row = measure(a.root, a.repo_id, w, a.batch_size, a.batches, {"history_vision_mode": mode}, backend)
+                try:
+                    row = measure(a.root, a.repo_id, w, a.batch_size, a.batches, {"history_vision_mode": mode}, backend)
+                except RuntimeError as error:  # a decoder failure is a result too, not a lost run
+                    row = {"storage": "video", "video_backend": backend, "history_vision_mode": mode,
+                           "num_workers": w, "items_per_s": None, "error": str(error).splitlines()[-1][:300]}  # fmt: skip
                 print("RESULT " + json.dumps(row), flush=True)
 
 

@@ -267,7 +267,7 @@ def collect() -> Path:
 def markdown(entries: list[dict]) -> str:
     """One row per variant: the curve, CPU-minutes to 80 %, success at the 20-minute budget."""
     rows = [
-        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | best % (95 % CI) | CPU-min to 80 % | % at 20 CPU-min |",
+        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | best % (95 % CI) | CPU-min to 80 % | CPU-min trained (% at 20 min) |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
@@ -275,9 +275,9 @@ def markdown(entries: list[dict]) -> str:
         to_80 = "not reached" if e["cpu_minutes_to_80"] is None else f"{e['cpu_minutes_to_80']:.1f}"
         covered = e["budget_covered_minutes"]
         at_budget = (
-            f"{e['success_at_budget']:.0f}"
+            f"{covered:.1f} ({e['success_at_budget']:.0f} %)"
             if covered is not None and covered >= BUDGET_MIN and e["success_at_budget"] is not None
-            else f"n/a (trained {covered:.1f} min)" if covered is not None else "n/a"
+            else f"{covered:.1f} (budget not reached)" if covered is not None else "n/a"
         )
         best = max(e["curve"], key=lambda p: (p["pc_success"], -p["step"]))
         best_cell = f"{best['pc_success']:.0f} ({best['ci95'][0]:.0f}-{best['ci95'][1]:.0f}) at {best['step']}"

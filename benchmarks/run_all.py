@@ -140,6 +140,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--train-steps", type=int, default=6, help="timed training steps per variant")
     p.add_argument("--e2e-steps", type=int, default=125, help="timed lerobot-train steps after warm-up")
     p.add_argument("--e2e-warmup", type=int, default=25)
+    p.add_argument("--skip", nargs="*", default=[], choices=["train", "latency", "e2e_exact", "sim"],
+                   help="leave out sections (e2e_exact: the exact-history lerobot-train run, ~12 min)")
     p.add_argument("--out", type=Path, default=REPO / "results" / "benchmarks.json")
     a = p.parse_args(argv)
     t_start = time.time()
@@ -148,7 +150,7 @@ def main(argv: list[str] | None = None) -> None:
     ensure_dataset(png, "png", a.episodes)
 
     train_rows = []
-    for label, pol, preset, extra, base in TRAIN_VARIANTS:
+    for label, pol, preset, extra, base in [] if "train" in a.skip else TRAIN_VARIANTS:
         sets = [f"{k}={json.dumps(v)}" for k, v in extra.items()]
         (r,) = _results([PY, str(BENCH / "policy_cost.py"), "train", "--policy", pol, "--preset", preset,
                          "--root", str(video), "--steps", str(a.train_steps), "--set", *sets])  # fmt: skip
@@ -156,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
     _with_ratio(train_rows, "samples_per_s", True)
 
     latency_rows = []
-    for label, pol, preset, extra, base in LATENCY_VARIANTS:
+    for label, pol, preset, extra, base in [] if "latency" in a.skip else LATENCY_VARIANTS:
         sets = [f"{k}={json.dumps(v)}" for k, v in extra.items()]
         (r,) = _results([PY, str(BENCH / "policy_cost.py"), "latency", "--policy", pol, "--preset", preset,
                          "--root", str(video), "--steps", "200", "--set", *sets])  # fmt: skip
@@ -165,7 +167,10 @@ def main(argv: list[str] | None = None) -> None:
 
     e2e_rows = []
     for label, pol, preset, extra, base in E2E_VARIANTS:
+        if "e2e_exact" in a.skip and extra.get("history_vision_mode") == "exact":
+            continue
         r = end_to_end(pol, preset, extra, video, a.e2e_warmup, a.e2e_steps)
+        print("RESULT " + json.dumps({"label": label, **r}), flush=True)
         e2e_rows.append({"label": label, "baseline": base, **r, "unit": "steps/s"})
     by_label = {r["label"]: r for r in e2e_rows}
     for r in e2e_rows:
@@ -185,12 +190,13 @@ def main(argv: list[str] | None = None) -> None:
     sim = {}
     with tempfile.TemporaryDirectory() as tmp:
         env_json, rec_json = Path(tmp) / "env.json", Path(tmp) / "rec.json"
-        _results([PY, str(BENCH / "env_speed.py"), "--steps", "200", "--out", str(env_json)])
-        sim["env_steps_per_s"] = json.loads(env_json.read_text())
-        _results(
-            [PY, str(BENCH / "record_speed.py"), "--num-episodes", str(a.episodes), "--output", str(rec_json)]
-        )
-        sim["recording"] = json.loads(rec_json.read_text())
+        if "sim" not in a.skip:
+            _results([PY, str(BENCH / "env_speed.py"), "--steps", "200", "--out", str(env_json)])
+            sim["env_steps_per_s"] = json.loads(env_json.read_text())
+            _results(
+                [PY, str(BENCH / "record_speed.py"), "--num-episodes", str(a.episodes), "--output", str(rec_json)]
+            )
+            sim["recording"] = json.loads(rec_json.read_text())
 
     report = {
         "date": dt.datetime.now().isoformat(timespec="seconds"),

@@ -19,7 +19,7 @@ OUT="${OUT:-outputs/quickstart}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled
 # One progress bar per long job: tqdm hides bars that end within 30 s (lerobot-eval's per-rollout
 # bars), and it reads this only from the environment.
-export TQDM_DELAY="${TQDM_DELAY:-30}"
+export TQDM_DELAY="${TQDM_DELAY:-30}" TQDM_MININTERVAL="${TQDM_MININTERVAL:-5}"  # and redraws at most every 5 s
 BIN=.venv/bin
 DEVICE="${DEVICE:-$("$BIN/python" -m lerobot_ghcbc.device)}"
 DECODER="$("$BIN/python" -m lerobot_ghcbc.datasets.video)"
