@@ -1,7 +1,7 @@
 """Named sets of `--policy.*` overrides for `lerobot-train`, so scripts and docs share one copy.
 
     lerobot-train --policy.type=ghcbc $(python -m lerobot_ghcbc.presets cpu) ...
-    lerobot-train --policy.type=act   $(python -m lerobot_ghcbc.presets act_cpu) ...
+    lerobot-train --policy.type=act   $(python -m lerobot_ghcbc.presets act_cpu --schedule-like cpu) ...
 
 - ``paper``: nothing to override; GHCBCConfig's defaults are the paper's Table 3.
 - ``cpu``: the CPU recipe found by measurement (``CPU_PRESET``, results/recipe.json): ResNet-18
@@ -93,6 +93,30 @@ def as_cli_flags(name: str) -> list[str]:
     return [f"--policy.{k}={_fmt(v)}" for k, v in PRESETS[name].items()]
 
 
+def matching_schedule_flags(preset: str) -> list[str]:
+    """`lerobot-train` flags that give another policy (LeRobot's ACT) the optimiser and learning-rate
+    schedule GHCBC trains with under ``preset``: ACT's own preset has a constant rate, so a
+    comparison at equal steps would otherwise also compare schedules. Read off GHCBCConfig's own
+    presets, so the two cannot drift apart."""
+    import dataclasses
+
+    from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+
+    known = {f.name for f in dataclasses.fields(GHCBCConfig)}
+    config = GHCBCConfig(**{k: v for k, v in PRESETS[preset].items() if k in known})
+    scheduler = config.get_scheduler_preset()
+    if scheduler is None:  # constant rate: ACT's own preset (AdamW at its optimizer_lr) already matches
+        return []
+    flags = ["--use_policy_training_preset=false"]
+    for group, cfg in (("optimizer", config.get_optimizer_preset()), ("scheduler", scheduler)):
+        flags.append(f"--{group}.type={cfg.type}")
+        for f in dataclasses.fields(cfg):  # required fields and those off the class default
+            value = getattr(cfg, f.name)
+            if f.default is dataclasses.MISSING or value != f.default:
+                flags.append(f"--{group}.{f.name}={_fmt(value)}")
+    return flags
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the preset's flags on one line; a bad name is an argparse error naming the choices."""
     p = argparse.ArgumentParser(
@@ -100,8 +124,15 @@ def main(argv: list[str] | None = None) -> int:
         description="Print a named set of --policy.* flags for lerobot-train.",
     )
     p.add_argument("preset", choices=list(PRESETS), help="the preset's name")
+    p.add_argument(
+        "--schedule-like",
+        choices=list(PRESETS),
+        help="also print the optimiser and learning-rate schedule flags GHCBC trains with under this "
+        "preset (for LeRobot's ACT: `act_cpu --schedule-like cpu`)",
+    )
     args = p.parse_args(sys.argv[1:] if argv is None else argv)
-    print(" ".join(as_cli_flags(args.preset)))
+    extra = matching_schedule_flags(args.schedule_like) if args.schedule_like else []
+    print(" ".join([*as_cli_flags(args.preset), *extra]))
     return 0
 
 
