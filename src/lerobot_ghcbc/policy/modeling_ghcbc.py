@@ -35,6 +35,7 @@ from lerobot_ghcbc.policy.feature_cache import VisionFeatureCache
 from lerobot_ghcbc.policy.gripper import gripper_hysteresis
 from lerobot_ghcbc.policy.history import HistoryBuffer
 from lerobot_ghcbc.policy.inputs import ModelInputs, current_poses, inference_inputs, training_inputs
+from lerobot_ghcbc.policy.latent_encoder import cls_output
 from lerobot_ghcbc.policy.normalization import gripper_denormalisation
 from lerobot_ghcbc.policy.pose_vectors import pose_vector_dim
 
@@ -400,7 +401,7 @@ class GHCBC(nn.Module):
         keep = ~padding.all(dim=0)  # (S,)
         if not bool(keep.all()):
             latent_in, pos, padding = latent_in[keep], pos[keep], padding[:, keep]
-        cls_out = self.latent_encoder(latent_in, pos_embed=pos, key_padding_mask=padding)[0]  # (B, D)
+        cls_out = cls_output(self.latent_encoder, latent_in, pos, padding)  # (B, D)
         params = self.latent_output_proj(cls_out)
         mu, log_sigma_x2 = params[:, : config.latent_dim], params[:, config.latent_dim :]
         if self.training or config.latent_inference == "sample":
