@@ -33,7 +33,7 @@ sys.path.insert(0, str(REPO / "examples"))
 from results_tools import wilson_interval, write_atomic  # noqa: E402
 
 from lerobot_ghcbc.datasets.video import best_video_backend  # noqa: E402
-from lerobot_ghcbc.presets import PRESETS  # noqa: E402
+from lerobot_ghcbc.presets import PRESETS, matching_schedule_flags  # noqa: E402
 
 RUNS = REPO / "outputs" / "recipe"
 DATA = REPO / "data"
@@ -49,16 +49,11 @@ N_CHECKPOINTS = 4
 # LeRobot's ACT with the `act_cpu` preset. The winner became the `cpu` preset.
 # Spelled out, so that retuning the presets (the winner became `cpu`) never rewrites what was swept.
 SWEEP_BASE: dict[str, object] = {**PRESETS["cpu_small_cnn"], "scheduler": "constant"}
+# Variant M on that base, which became the `cpu` recipe; C, D, E, K and N vary one thing from it.
+RECIPE: dict[str, object] = {"vision_backbone": "resnet18", "scheduler": "cosine"}
 VARIANTS: dict[str, dict] = {
     "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
     "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
-    "C_small_cnn_lr3e-4_cosine": {
-        "policy": "ghcbc",
-        "steps": 1600,
-        "overrides": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4, "scheduler": "cosine"},
-    },
-    "D_small_cnn_10demos": {"policy": "ghcbc", "steps": 1600, "episodes": 10},
-    "E_small_cnn_batch16": {"policy": "ghcbc", "steps": 800, "batch_size": 16},
     "F_resnet18_groupnorm": {"policy": "ghcbc", "steps": 800, "overrides": {"vision_backbone": "resnet18"}},
     "G_resnet18_frozenbn": {
         "policy": "ghcbc",
@@ -81,7 +76,18 @@ VARIANTS: dict[str, dict] = {
         "steps": 1000,
         "overrides": {"vision_backbone": "resnet18", "scheduler": "cosine"},
     },
-    "K_small_cnn_free_bits": {"policy": "ghcbc", "steps": 1600, "overrides": {"kl_free_nats": 0.1}},
+    "C_recipe_lr3e-4": {
+        "policy": "ghcbc",
+        "steps": 1000,
+        "overrides": {**RECIPE, "optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4},
+    },
+    "D_recipe_10demos": {"policy": "ghcbc", "steps": 1000, "episodes": 10, "overrides": RECIPE},
+    "E_recipe_batch16": {"policy": "ghcbc", "steps": 1000, "batch_size": 16, "overrides": RECIPE},
+    # Free bits: KL below 0.5 nats per latent dimension costs nothing (the HC posterior collapses
+    # to the prior by step 200 without it; see kld_active_dims in the training log).
+    "K_recipe_free_bits": {"policy": "ghcbc", "steps": 1000, "overrides": {**RECIPE, "kl_free_nats": 0.5}},
+    # LeRobot's ACT with the recipe's cosine schedule instead of its own constant rate (H).
+    "N_act_resnet18_cosine": {"policy": "act", "steps": 1000, "train_flags": matching_schedule_flags("cpu")},
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
@@ -129,6 +135,7 @@ def train_command(name: str, spec: dict, device: str) -> list[str]:
         "--log_freq=50",
         "--seed=1000",
         f"--output_dir={RUNS / name}",
+        *spec.get("train_flags", []),
     ]
     if "episodes" in spec:
         cmd.append(f"--dataset.episodes=[{','.join(str(i) for i in range(spec['episodes']))}]")

@@ -49,6 +49,10 @@ E2E_WORKERS = 1  # the README's --num_workers
 LATENCY_VARIANTS = [
     ("act (act_cpu)", "act", "act_cpu", {}, None),
     ("ghcbc cpu (resnet18, GroupNorm)", "ghcbc", "cpu", {}, "act (act_cpu)"),
+    # What the ratio is made of: the trunk's normalisation (ACT keeps frozen batch-norm) and
+    # GHCBC's own parts (row 2: the same plugin and trunk, joint input, CVAE, no history).
+    ("ghcbc cpu with frozen batch-norm", "ghcbc", "cpu", {"backbone_norm": "frozen_batch_norm"}, "act (act_cpu)"),
+    ("row 2 cpu (plugin, GroupNorm, joint in, CVAE)", "ghcbc", "cpu", {"pose_input": "joint", "latent": "cvae"}, "act (act_cpu)"),
     ("act (act_paper, d512)", "act", "act_paper", FROM_SCRATCH, None),
     ("ghcbc paper sizes + resnet18", "ghcbc", "paper", {"vision_backbone": "resnet18", **FROM_SCRATCH}, "act (act_paper, d512)"),
 ]  # fmt: skip
@@ -133,6 +137,13 @@ def table(title: str, rows: list[dict], cols: list[str]) -> str:
     return "\n".join(out)
 
 
+def write_json(path: Path, report: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(report, indent=2) + "\n")
+    tmp.replace(path)
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--data-dir", type=Path, default=REPO / "outputs" / "bench")
@@ -142,6 +153,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--e2e-warmup", type=int, default=25)
     p.add_argument("--skip", nargs="*", default=[], choices=["train", "latency", "e2e_exact", "sim"],
                    help="leave out sections (e2e_exact: the exact-history lerobot-train run, ~12 min)")
+    p.add_argument("--only-latency", action="store_true",
+                   help="re-measure only select_action, replacing that section of --out (the rest is kept)")
     p.add_argument("--out", type=Path, default=REPO / "results" / "benchmarks.json")
     a = p.parse_args(argv)
     t_start = time.time()
@@ -150,7 +163,7 @@ def main(argv: list[str] | None = None) -> None:
     ensure_dataset(png, "png", a.episodes)
 
     train_rows = []
-    for label, pol, preset, extra, base in [] if "train" in a.skip else TRAIN_VARIANTS:
+    for label, pol, preset, extra, base in [] if "train" in a.skip or a.only_latency else TRAIN_VARIANTS:
         sets = [f"{k}={json.dumps(v)}" for k, v in extra.items()]
         (r,) = _results([PY, str(BENCH / "policy_cost.py"), "train", "--policy", pol, "--preset", preset,
                          "--root", str(video), "--steps", str(a.train_steps), "--set", *sets])  # fmt: skip
@@ -164,6 +177,17 @@ def main(argv: list[str] | None = None) -> None:
                          "--root", str(video), "--steps", "200", "--set", *sets])  # fmt: skip
         latency_rows.append({"label": label, "baseline": base, **r, "unit": "ms"})
     _with_ratio(latency_rows, "median_ms", False)
+    if a.only_latency:
+        report = json.loads(a.out.read_text())
+        report["select_action_latency"] = latency_rows
+        report["select_action_latency_measured"] = {
+            "date": dt.datetime.now().isoformat(timespec="seconds"),
+            "command": "python benchmarks/run_all.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+        }
+        write_json(a.out, report)
+        print(table("select_action (200-step rollout, temporal ensembling)", latency_rows,
+                    ["median_ms", "p99_ms", "median_ms_first_quarter", "median_ms_last_quarter", "ratio_to_act"]))  # fmt: skip
+        return
 
     e2e_rows = []
     for label, pol, preset, extra, base in E2E_VARIANTS:
@@ -215,10 +239,7 @@ def main(argv: list[str] | None = None) -> None:
         "simulation": sim,
         "wall_s": round(time.time() - t_start, 1),
     }
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(report, indent=2) + "\n")
-    tmp.replace(a.out)
+    write_json(a.out, report)
     print(table("training (batch 8, 120x160)", train_rows,
                 ["samples_per_s", "samples_per_s_first_pass", "ratio_to_act", "peak_rss_mib", "n_params"]))  # fmt: skip
     print(table("select_action (200-step rollout, temporal ensembling)", latency_rows,
