@@ -47,7 +47,7 @@ from results_tools import (
     write_atomic,
 )
 
-from lerobot_ghcbc.presets import as_cli_flags
+from lerobot_ghcbc.presets import as_cli_flags, matching_schedule_flags
 
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("sort", "push_button", "basketball")
@@ -190,8 +190,8 @@ def stage_record(a: Args) -> None:
 
 def policy_flags(a: Args, pol: str) -> list[str]:
     ghcbc_preset, act_preset = presets_for(a.preset)
-    if pol == "act":
-        flags = ["--policy.type=act", *as_cli_flags(act_preset)]
+    if pol == "act":  # with GHCBC's optimiser and schedule: ACT's preset keeps the rate constant
+        flags = ["--policy.type=act", *as_cli_flags(act_preset), *matching_schedule_flags(ghcbc_preset)]
     else:
         flags = ["--policy.type=ghcbc", *as_cli_flags(ghcbc_preset)]
         flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
@@ -509,6 +509,14 @@ def model_facts(run_dir: Path) -> dict[str, Any]:
     }
 
 
+def files_of(entry: dict[str, Any]) -> list[str]:
+    """The results/ files (repo-relative) a summary entry points at: eval_info copies and its video."""
+    files = list(entry.get("eval_info") or [])
+    for key in ("test", "test_latent_prior"):
+        files += [rec["eval_info"] for rec in (entry.get(key) or {}).values() if rec and rec.get("eval_info")]
+    return files + ([entry["video"]] if entry.get("video") else [])
+
+
 def stage_collect(a: Args) -> None:
     """Summarise every evaluation; copy each eval_info.json (and the reported checkpoint's first
     episode video) into results/ so every committed number can be checked without the ignored
@@ -601,6 +609,18 @@ def stage_collect(a: Args) -> None:
             entry["video"] = rel(kept[-1][1])
         copies += kept
         summary.setdefault(task, {})[pol] = entry
+    # A run no longer on disk (outputs/ gone with the machine, or another machine did it) keeps
+    # the entry an earlier collect wrote: nothing measured is lost when a run moves or stops.
+    summary_path = a.results_dir / "summary.json"
+    previous = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+    kept_files: set[Path] = set()
+    for task, entries in previous.items():
+        for pol, old in entries.items():
+            if pol in summary.get(task, {}):
+                continue
+            print(f"[collect] {task}/{pol}: its run is not in {rel(a.runs_dir)}; keeping the entry in {rel(summary_path)}")
+            summary.setdefault(task, {})[pol] = old
+            kept_files |= {(REPO / f).resolve() for f in files_of(old)}
     if not summary:
         print("[collect] nothing to collect yet")
         return
@@ -615,12 +635,12 @@ def stage_collect(a: Args) -> None:
         tmp.replace(dst)
     # Copies whose run is no longer on disk (deleted or retracted) would back no number in
     # summary.json; remove them so results/ stays one consistent snapshot (git keeps the history).
-    wanted = {dst for _, dst in copies}
+    wanted = {dst.resolve() for _, dst in copies} | kept_files
     for sub in ("eval", "test", "test_prior", "videos"):
-        for stale in sorted(p for p in (a.results_dir / sub).rglob("*") if p.is_file() and p not in wanted):
+        for stale in sorted(p for p in (a.results_dir / sub).rglob("*") if p.is_file() and p.resolve() not in wanted):
             print(f"[collect] removing {stale}: its run is not in {a.runs_dir}")
             stale.unlink()
-    write_atomic(a.results_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
     for p in plot_curves(summary, a.results_dir):
         print(f"[collect] wrote {p}")

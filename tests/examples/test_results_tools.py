@@ -267,6 +267,12 @@ def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> No
     reproduce.main(["collect", "--tasks", "push_button", "--policies", "act", *FAST, *paths])
     again = json.loads((results / "summary.json").read_text())
     assert set(again["sort"]) == {"ghcbc", "act", "row1", "row2"}
+    # A run gone from disk (another machine, outputs/ lost) keeps its entry and its eval copies.
+    shutil.rmtree(runs / "sort" / "act")
+    reproduce.main(["collect", *FAST, *paths])
+    kept = json.loads((results / "summary.json").read_text())["sort"]["act"]
+    assert kept == again["sort"]["act"]
+    assert all((reproduce.REPO / f).exists() for f in reproduce.files_of(kept)) and len(reproduce.files_of(kept)) >= 5
 
 
 def test_tables_read_old_summary_entries_as_not_available() -> None:
