@@ -33,7 +33,7 @@ sys.path.insert(0, str(REPO / "examples"))
 from results_tools import wilson_interval, write_atomic  # noqa: E402
 
 from lerobot_ghcbc.datasets.video import best_video_backend  # noqa: E402
-from lerobot_ghcbc.presets import PRESETS, matching_schedule_flags  # noqa: E402
+from lerobot_ghcbc.presets import PRESETS  # noqa: E402
 
 RUNS = REPO / "outputs" / "recipe"
 DATA = REPO / "data"
@@ -87,12 +87,32 @@ VARIANTS: dict[str, dict] = {
     # to the prior by step 200 without it; see kld_active_dims in the training log).
     "K_recipe_free_bits": {"policy": "ghcbc", "steps": 1000, "overrides": {**RECIPE, "kl_free_nats": 0.5}},
     # LeRobot's ACT with the recipe's cosine schedule instead of its own constant rate (H).
-    "N_act_resnet18_cosine": {"policy": "act", "steps": 1000, "train_flags": matching_schedule_flags("cpu")},
+    # (presets.matching_schedule_flags("cpu") when it ran, spelled out like the rest.)
+    "N_act_resnet18_cosine": {
+        "policy": "act",
+        "steps": 1000,
+        "train_flags": [
+            "--use_policy_training_preset=false",
+            "--optimizer.type=adamw",
+            "--optimizer.lr=0.0001",
+            "--optimizer.weight_decay=0.0001",
+            "--scheduler.type=cosine_decay_with_warmup",
+            "--scheduler.num_warmup_steps=2000",
+            "--scheduler.num_decay_steps=100000",
+            "--scheduler.peak_lr=0.0001",
+            "--scheduler.decay_lr=1e-05",
+        ],
+    },
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
         "steps": 800,
-        "overrides": {"vision_backbone": "resnet18", "pose_input": "joint", "latent": "cvae", "ee_pose_key": None},
+        "overrides": {
+            "vision_backbone": "resnet18",
+            "pose_input": "joint",
+            "latent": "cvae",
+            "ee_pose_key": None,
+        },
     },
 }
 
@@ -241,6 +261,7 @@ def summarise(name: str, spec: dict) -> dict | None:
         "demos": spec.get("episodes", 50),
         "batch_size": spec.get("batch_size", 8),
         "overrides": spec.get("overrides", {}),
+        "train_flags": spec.get("train_flags", []),
         "steps": spec["steps"],
         "seconds_per_step": round(seconds, 4) if seconds else None,
         "seconds_per_step_measured": "alone (short run, nothing else running)" if alone else "during the sweep (CPU shared)",

@@ -157,10 +157,14 @@ def main(argv: list[str] | None = None) -> None:
                    help="re-measure only select_action, replacing that section of --out (the rest is kept)")
     p.add_argument("--out", type=Path, default=REPO / "results" / "benchmarks.json")
     a = p.parse_args(argv)
+    if a.only_latency and ("latency" in a.skip or not a.out.exists()):
+        p.error(f"--only-latency replaces the select_action section of an existing --out (got {a.out}, "
+                f"--skip {' '.join(a.skip)}); run without it first")  # fmt: skip
     t_start = time.time()
     video, png = a.data_dir / "sort_video", a.data_dir / "sort_png"
     ensure_dataset(video, "video", a.episodes)
-    ensure_dataset(png, "png", a.episodes)
+    if not a.only_latency:
+        ensure_dataset(png, "png", a.episodes)
 
     train_rows = []
     for label, pol, preset, extra, base in [] if "train" in a.skip or a.only_latency else TRAIN_VARIANTS:

@@ -104,6 +104,7 @@ class Args:
     data_dir: Path
     runs_dir: Path
     results_dir: Path
+    forget: list[str]
     dry_run: bool
 
 
@@ -609,18 +610,23 @@ def stage_collect(a: Args) -> None:
             entry["video"] = rel(kept[-1][1])
         copies += kept
         summary.setdefault(task, {})[pol] = entry
-    # A run no longer on disk (outputs/ gone with the machine, or another machine did it) keeps
-    # the entry an earlier collect wrote: nothing measured is lost when a run moves or stops.
+    # A run whose directory is gone (outputs/ lost with the machine, or the run made elsewhere)
+    # keeps the entry an earlier collect wrote, marked carried_over: nothing measured is lost
+    # when a run moves or stops. `collect --forget TASK/POLICY` drops one for good.
     summary_path = a.results_dir / "summary.json"
     previous = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     kept_files: set[Path] = set()
     for task, entries in previous.items():
         for pol, old in entries.items():
-            if pol in summary.get(task, {}):
+            gone = not run_dir_of(a, task, pol).exists()
+            if pol in summary.get(task, {}) or not gone or f"{task}/{pol}" in a.forget:
                 continue
-            print(f"[collect] {task}/{pol}: its run is not in {rel(a.runs_dir)}; keeping the entry in {rel(summary_path)}")
-            summary.setdefault(task, {})[pol] = old
-            kept_files |= {(REPO / f).resolve() for f in files_of(old)}
+            print(f"[collect] {task}/{pol}: {rel(run_dir_of(a, task, pol))} is gone; keeping its entry")
+            summary.setdefault(task, {})[pol] = {**old, "carried_over": True}
+            files = [(REPO / f).resolve() for f in files_of(old)]
+            if missing := [str(f) for f in files if not f.exists()]:
+                print(f"[collect] {task}/{pol}: the kept entry points at missing files: {missing}")
+            kept_files |= set(files)
     if not summary:
         print("[collect] nothing to collect yet")
         return
@@ -633,12 +639,13 @@ def stage_collect(a: Args) -> None:
         tmp = dst.with_name(dst.name + ".tmp")
         shutil.copyfile(src, tmp)
         tmp.replace(dst)
-    # Copies whose run is no longer on disk (deleted or retracted) would back no number in
-    # summary.json; remove them so results/ stays one consistent snapshot (git keeps the history).
+    # Copies that back no number in summary.json (a forgotten entry, a checkpoint no longer
+    # reported) are removed, so results/ stays one consistent snapshot (git keeps the history).
     wanted = {dst.resolve() for _, dst in copies} | kept_files
     for sub in ("eval", "test", "test_prior", "videos"):
-        for stale in sorted(p for p in (a.results_dir / sub).rglob("*") if p.is_file() and p.resolve() not in wanted):
-            print(f"[collect] removing {stale}: its run is not in {a.runs_dir}")
+        files = (p for p in (a.results_dir / sub).rglob("*") if p.is_file())
+        for stale in sorted(p for p in files if p.resolve() not in wanted):
+            print(f"[collect] removing {rel(stale)}: no entry of summary.json uses it")
             stale.unlink()
     write_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
@@ -708,9 +715,17 @@ def parse_args(argv: list[str] | None = None) -> Args:
         default="default",
         help="none: train both backbones from scratch (--policy.pretrained_backbone_weights=null; offline machines)",
     )
-    p.add_argument("--data-dir", type=Path, default=REPO / "data")
-    p.add_argument("--runs-dir", type=Path, default=REPO / "outputs" / "reproduce")
-    p.add_argument("--results-dir", type=Path, default=REPO / "results")
+    absolute = lambda s: Path(s).resolve()  # noqa: E731  (rel() and summary.json need absolute paths)
+    p.add_argument("--data-dir", type=absolute, default=REPO / "data")
+    p.add_argument("--runs-dir", type=absolute, default=REPO / "outputs" / "reproduce")
+    p.add_argument("--results-dir", type=absolute, default=REPO / "results")
+    p.add_argument(
+        "--forget",
+        nargs="+",
+        default=[],
+        metavar="TASK/POLICY",
+        help="collect: drop these entries of summary.json whose runs are gone (e.g. sort/act)",
+    )
     p.add_argument("--dry-run", action="store_true")
     ns = p.parse_args(argv)
     flags = {"val_episodes": "--val-episodes"}
@@ -726,6 +741,10 @@ def parse_args(argv: list[str] | None = None) -> Args:
         value = getattr(ns, name)
         if value is not None and value <= 0:
             p.error(f"{flags.get(name, '--' + name.replace('_', '-'))} must be > 0, got {value}")
+    for item in ns.forget:
+        task, _, pol = item.partition("/")
+        if task not in TASKS or pol not in POLICIES:
+            p.error(f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}")
     if ns.save_freq is None:
         ns.save_freq = max(1, ns.steps // 10)  # checkpoints at least every 10 % of the run
     elif ns.save_freq > max(1, ns.steps // 10):

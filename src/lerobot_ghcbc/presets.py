@@ -103,7 +103,9 @@ def matching_schedule_flags(preset: str) -> list[str]:
     from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 
     known = {f.name for f in dataclasses.fields(GHCBCConfig)}
-    config = GHCBCConfig(**{k: v for k, v in PRESETS[preset].items() if k in known})
+    if unknown := sorted(set(PRESETS[preset]) - known):
+        raise ValueError(f"preset={preset!r} is not a GHCBC preset ({unknown} are not GHCBCConfig fields)")
+    config = GHCBCConfig(**PRESETS[preset])
     scheduler = config.get_scheduler_preset()
     if scheduler is None:  # constant rate: ACT's own preset (AdamW at its optimizer_lr) already matches
         return []
@@ -126,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("preset", choices=list(PRESETS), help="the preset's name")
     p.add_argument(
         "--schedule-like",
-        choices=list(PRESETS),
+        choices=[name for name in PRESETS if not name.startswith("act_")],
         help="also print the optimiser and learning-rate schedule flags GHCBC trains with under this "
         "preset (for LeRobot's ACT: `act_cpu --schedule-like cpu`)",
     )

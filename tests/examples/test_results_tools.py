@@ -271,8 +271,13 @@ def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> No
     shutil.rmtree(runs / "sort" / "act")
     reproduce.main(["collect", *FAST, *paths])
     kept = json.loads((results / "summary.json").read_text())["sort"]["act"]
-    assert kept == again["sort"]["act"]
-    assert all((reproduce.REPO / f).exists() for f in reproduce.files_of(kept)) and len(reproduce.files_of(kept)) >= 5
+    assert kept == {**again["sort"]["act"], "carried_over": True}
+    files = reproduce.files_of(kept)
+    assert len(files) >= 5 and all((reproduce.REPO / f).exists() for f in files)
+    # ... until it is forgotten on purpose.
+    reproduce.main(["collect", "--forget", "sort/act", *FAST, *paths])
+    assert "act" not in json.loads((results / "summary.json").read_text())["sort"]
+    assert not any((reproduce.REPO / f).exists() for f in files)
 
 
 def test_tables_read_old_summary_entries_as_not_available() -> None:

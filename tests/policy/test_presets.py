@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import draccus
@@ -21,7 +22,7 @@ class _TrainFlags:  # the part of LeRobot's TrainPipelineConfig the flags addres
     scheduler: LRSchedulerConfig | None = None
 
 
-def _learning_rates(optimizer_cfg: OptimizerConfig, scheduler_cfg: LRSchedulerConfig, steps: int) -> list[float]:
+def _learning_rates(optimizer_cfg: OptimizerConfig, scheduler_cfg: LRSchedulerConfig, steps: int) -> list:
     optimizer = optimizer_cfg.build([torch.nn.Parameter(torch.zeros(1))])
     scheduler = scheduler_cfg.build(optimizer, steps)
     rates = []
@@ -44,9 +45,24 @@ def test_matching_flags_reproduce_ghcbc_cosine_schedule() -> None:
     assert max(rates) == pytest.approx(ghcbc.optimizer_lr, rel=0.02) and rates[-1] < 0.2 * ghcbc.optimizer_lr
 
 
+def test_flags_address_lerobots_train_config() -> None:
+    from lerobot.configs.train import TrainPipelineConfig
+
+    lerobot_fields = {f.name: f.type for f in dataclasses.fields(TrainPipelineConfig)}
+    assert {f.name for f in dataclasses.fields(_TrainFlags)} <= set(lerobot_fields)
+
+
 def test_constant_schedule_needs_no_flags() -> None:
     assert GHCBCConfig().get_scheduler_preset() is None
     assert matching_schedule_flags("paper") == []
+    with pytest.raises(ValueError, match="not a GHCBC preset"):
+        matching_schedule_flags("act_cpu")
+
+
+def test_act_and_ghcbc_cpu_presets_share_learning_rates() -> None:
+    # ACT's backbone group takes its rate from its own preset, not from the matched optimiser.
+    for key in ("optimizer_lr", "optimizer_lr_backbone"):
+        assert PRESETS["act_cpu"][key] == PRESETS["cpu"][key]
 
 
 def test_cli_prints_act_flags_with_ghcbc_schedule(capsys) -> None:

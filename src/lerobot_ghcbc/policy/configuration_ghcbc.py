@@ -206,6 +206,9 @@ class GHCBCConfig(PreTrainedConfig):
                 f"history_length={self.history_length} with latent={self.latent!r}: the HCBC encoder "
                 "needs k >= 1 past steps; set history_length >= 1 (paper: 20) or latent='cvae'/'none'."
             )
+        for name in ("n_encoder_layers", "n_decoder_layers", "n_latent_encoder_layers"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 1 transformer layers.")
         if self.chunk_size < 1 or self.n_action_steps < 1:
             raise ValueError(
                 f"chunk_size={self.chunk_size}, n_action_steps={self.n_action_steps}: both must be >= 1."
