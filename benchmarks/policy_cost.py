@@ -8,6 +8,8 @@ lerobot-train builds them. Run as a module by `benchmarks/run_all.py`, or by han
 
     python benchmarks/policy_cost.py train --policy act --preset act_cpu --root DATA
     python benchmarks/policy_cost.py latency --policy ghcbc --preset cpu_resnet18 --root DATA
+    python benchmarks/policy_cost.py latency-pair --policy ghcbc --preset cpu \
+        --baseline-policy act --baseline-preset act_cpu --root DATA
 """
 
 from __future__ import annotations
@@ -84,17 +86,17 @@ def measure_train(
     }
 
 
-def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str, n_steps: int) -> dict:
-    """`select_action` over an `n_steps` rollout fed with the frames of recorded episodes."""
+def _rollout(policy_type: str, overrides: dict, root: Path, repo_id: str, n_steps: int):
+    """A policy ready for select_action and `n_steps` preprocessed observations (current frame
+    only, as at evaluation) from the frames of recorded episodes."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from lerobot.utils.constants import ACTION
 
-    torch.manual_seed(0)
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
-    cfg, _, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
     from lerobot_ghcbc.datasets.video import best_video_backend
 
-    single = LeRobotDataset(repo_id, root=root, video_backend=best_video_backend())  # current frame, as at eval
+    torch.manual_seed(0)
+    cfg, _, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
+    single = LeRobotDataset(repo_id, root=root, video_backend=best_video_backend())
     keys = list(cfg.input_features)
     observations = []
     for i in range(n_steps):
@@ -103,12 +105,20 @@ def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str,
         observations.append({k: v for k, v in batch.items() if k in keys})
     policy.eval()
     policy.reset()
-    times = []
+    return policy, observations
+
+
+def _timed(policy, obs) -> float:
+    t0 = time.perf_counter()
+    policy.select_action(obs)
+    return time.perf_counter() - t0
+
+
+def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str, n_steps: int) -> dict:
+    """`select_action` over an `n_steps` rollout fed with the frames of recorded episodes."""
+    policy, observations = _rollout(policy_type, overrides, root, repo_id, n_steps)
     with torch.inference_mode():
-        for obs in observations:
-            t0 = time.perf_counter()
-            policy.select_action(obs)
-            times.append(time.perf_counter() - t0)
+        times = [_timed(policy, obs) for obs in observations]
     times_ms = sorted(1000 * t for t in times[5:])  # the first steps warm up allocator and caches
     quarter = len(times) // 4
     return {
@@ -121,9 +131,32 @@ def measure_latency(policy_type: str, overrides: dict, root: Path, repo_id: str,
     }
 
 
+def measure_latency_pair(variant: tuple[str, dict], baseline: tuple[str, dict], root: Path, repo_id: str,
+                         n_steps: int) -> dict:  # fmt: skip
+    """The variant's and the baseline's rollouts in one process, one step of each in turn (the
+    order alternating), so the machine's speed drifting over seconds (this VM's 25-50 %) hits
+    both alike: the ratio is the median of the per-step ratios."""
+    runs = [_rollout(kind, overrides, root, repo_id, n_steps) for kind, overrides in (variant, baseline)]
+    times: list[list[float]] = [[], []]
+    with torch.inference_mode():
+        for i in range(n_steps):
+            for j in (0, 1) if i % 2 == 0 else (1, 0):
+                policy, observations = runs[j]
+                times[j].append(_timed(policy, observations[i]))
+    ratios = sorted(v / b for v, b in zip(times[0][5:], times[1][5:], strict=True))
+    n = len(ratios)
+    return {
+        "median_ms": 1000 * statistics.median(times[0][5:]),
+        "baseline_median_ms": 1000 * statistics.median(times[1][5:]),
+        "paired_ratio": statistics.median(ratios),
+        "paired_ratio_quartiles": [ratios[n // 4], ratios[(3 * n) // 4]],
+        "steps": n_steps,
+    }
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["train", "latency"])
+    p.add_argument("what", choices=["train", "latency", "latency-pair"])
     p.add_argument("--policy", choices=["ghcbc", "act"], required=True)
     p.add_argument("--preset", required=True, help="a name from lerobot_ghcbc.presets")
     p.add_argument("--set", nargs="*", default=[], metavar="FIELD=JSON", help="extra config overrides")
@@ -132,16 +165,29 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--batch-size", type=int, default=8)
     p.add_argument("--steps", type=int, default=8)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--baseline-policy", choices=["ghcbc", "act"], help="latency-pair: the baseline")
+    p.add_argument("--baseline-preset", help="latency-pair: the baseline's preset")
+    p.add_argument("--baseline-set", nargs="*", default=[], metavar="FIELD=JSON")
     a = p.parse_args(argv)
+    if a.what == "latency-pair" and not (a.baseline_policy and a.baseline_preset):
+        p.error("latency-pair needs --baseline-policy and --baseline-preset (e.g. act act_cpu)")
     from lerobot_ghcbc.presets import PRESETS
 
     torch.set_num_threads(a.threads)
-    overrides = dict(PRESETS[a.preset])
-    for item in a.set:
-        key, _, value = item.partition("=")
-        overrides[key] = json.loads(value)
+
+    def overrides_of(preset: str, sets: list[str]) -> dict:
+        overrides = dict(PRESETS[preset])
+        for item in sets:
+            key, _, value = item.partition("=")
+            overrides[key] = json.loads(value)
+        return overrides
+
+    overrides = overrides_of(a.preset, a.set)
     if a.what == "train":
         out = measure_train(a.policy, overrides, a.root, a.repo_id, a.batch_size, a.steps)
+    elif a.what == "latency-pair":
+        baseline = (a.baseline_policy, overrides_of(a.baseline_preset, a.baseline_set))
+        out = measure_latency_pair((a.policy, overrides), baseline, a.root, a.repo_id, a.steps)
     else:
         out = measure_latency(a.policy, overrides, a.root, a.repo_id, a.steps)
     print("RESULT " + json.dumps(out))

@@ -181,6 +181,23 @@ def main(argv: list[str] | None = None) -> None:
                          "--root", str(video), "--steps", "200", "--set", *sets])  # fmt: skip
         latency_rows.append({"label": label, "baseline": base, **r, "unit": "ms"})
     _with_ratio(latency_rows, "median_ms", False)
+    # Separate processes drift with the machine; the paired run alternates the two policies step
+    # by step in one process, so its ratio is the one to trust on a shared or throttled VM.
+    by_label = {label: (pol, preset, extra, base) for label, pol, preset, extra, base in LATENCY_VARIANTS}
+    for row in latency_rows:
+        pol, preset, extra, base = by_label[row["label"]]
+        if base is None:
+            continue
+        b_pol, b_preset, b_extra, _ = by_label[base]
+        (pair,) = _results([PY, str(BENCH / "policy_cost.py"), "latency-pair", "--policy", pol, "--preset", preset,
+                            "--set", *[f"{k}={json.dumps(v)}" for k, v in extra.items()],
+                            "--baseline-policy", b_pol, "--baseline-preset", b_preset,
+                            "--baseline-set", *[f"{k}={json.dumps(v)}" for k, v in b_extra.items()],
+                            "--root", str(video), "--steps", "200"])  # fmt: skip
+        row["paired_ratio_to_act"] = round(pair["paired_ratio"], 3)
+        row["paired_ratio_quartiles"] = [round(q, 3) for q in pair["paired_ratio_quartiles"]]
+        row["paired_median_ms"] = pair["median_ms"]
+        row["paired_baseline_median_ms"] = pair["baseline_median_ms"]
     if a.only_latency:
         report = json.loads(a.out.read_text())
         report["select_action_latency"] = latency_rows
@@ -190,7 +207,7 @@ def main(argv: list[str] | None = None) -> None:
         }
         write_json(a.out, report)
         print(table("select_action (200-step rollout, temporal ensembling)", latency_rows,
-                    ["median_ms", "p99_ms", "median_ms_first_quarter", "median_ms_last_quarter", "ratio_to_act"]))  # fmt: skip
+                    ["median_ms", "p99_ms", "ratio_to_act", "paired_ratio_to_act", "paired_ratio_quartiles"]))  # fmt: skip
         return
 
     e2e_rows = []
@@ -247,7 +264,7 @@ def main(argv: list[str] | None = None) -> None:
     print(table("training (batch 8, 120x160)", train_rows,
                 ["samples_per_s", "samples_per_s_first_pass", "ratio_to_act", "peak_rss_mib", "n_params"]))  # fmt: skip
     print(table("select_action (200-step rollout, temporal ensembling)", latency_rows,
-                ["median_ms", "p99_ms", "median_ms_first_quarter", "median_ms_last_quarter", "ratio_to_act"]))  # fmt: skip
+                ["median_ms", "p99_ms", "ratio_to_act", "paired_ratio_to_act", "paired_ratio_quartiles"]))  # fmt: skip
     print(table("lerobot-train end to end (loader included, batch 8)", e2e_rows,
                 ["steps_per_s", "steps_per_s_first_epoch", "ratio_to_act", "ratio_to_act_first_epoch"]))  # fmt: skip
     print(table("data loading (GHCBC history window, batch 8)", loading_rows, ["items_per_s"]))
