@@ -101,6 +101,8 @@ class Args:
     video_backend: str
     preset: str
     pretrained_weights: str
+    carry_height: float | None
+    episode_length: int | None
     data_dir: Path
     runs_dir: Path
     results_dir: Path
@@ -171,6 +173,7 @@ def stage_record(a: Args) -> None:
         for space in ("ee_pose", "joint"):
             root = dataset_root(a, task, space)
             if (root / "meta" / "info.json").exists():
+                check_recorded_world(a, task, root)
                 print(f"[record] {root} exists, skipping")
                 continue
             cmd = [
@@ -186,7 +189,45 @@ def stage_record(a: Args) -> None:
                 "--seed",
                 str(DEMO_SEED),
             ]
+            if a.episode_length is not None:
+                cmd += ["--episode-length", str(a.episode_length)]
+            if a.carry_height is not None and task == "sort":
+                cmd += ["--carry-height", str(a.carry_height)]
             run(cmd, a.dry_run)
+
+
+def check_recorded_world(a: Args, task: str, root: Path) -> None:
+    """Refuse to reuse demos recorded under another --carry-height / --episode-length."""
+    info_path = root / "meta" / "ghcbc_recording.json"
+    info = json.loads(info_path.read_text()) if info_path.exists() else {}
+    asked = {"--episode-length": a.episode_length}
+    if task == "sort":
+        asked["--carry-height"] = a.carry_height
+    have = {
+        "--episode-length": info.get("episode_length"),
+        "--carry-height": info.get("expert_options", {}).get("carry_height"),
+    }
+    for flag, value in asked.items():
+        if value is not None and value != have[flag]:
+            raise SystemExit(
+                f"{flag} {value}: {root} was recorded with {have[flag] or 'the default'}; "
+                "pass another --data-dir (and --runs-dir, --results-dir) for this world"
+            )
+
+
+def recorded_episode_length(a: Args, task: str) -> int | None:
+    """The env step limit the task's demos were recorded under (their ghcbc_recording.json), so
+    every evaluation runs the world the demos came from; None: the task's default."""
+    lengths = set()
+    for space in ("ee_pose", "joint"):
+        info = dataset_root(a, task, space) / "meta" / "ghcbc_recording.json"
+        if info.exists():
+            lengths.add(json.loads(info.read_text()).get("episode_length"))
+    if len(lengths) > 1:
+        raise SystemExit(
+            f"{task}: the EE and joint demos were recorded with different episode lengths {lengths}"
+        )
+    return lengths.pop() if lengths else a.episode_length
 
 
 def policy_flags(a: Args, pol: str) -> list[str]:
@@ -335,6 +376,7 @@ def eval_command(
         f"--seed={seed}",
         f"--output_dir={out}",
         f"--policy.device={a.device}",
+        *([f"--env.episode_length={n}"] if (n := recorded_episode_length(a, task)) is not None else []),
         *extra,
     ]
 
@@ -465,6 +507,7 @@ def stage_blind_floor(a: Args) -> None:
             f"--n-episodes={a.test_episodes}",
             f"--seed={TEST_SEED}",
             f"--output={out}",
+            *([f"--episode-length={n}"] if (n := recorded_episode_length(a, task)) is not None else []),
         ]
         if not a.dry_run:
             out.parent.mkdir(parents=True, exist_ok=True)
@@ -715,6 +758,18 @@ def parse_args(argv: list[str] | None = None) -> Args:
         default="default",
         help="none: train both backbones from scratch (--policy.pretrained_backbone_weights=null; offline machines)",
     )
+    p.add_argument(
+        "--carry-height",
+        type=float,
+        default=None,
+        help="record: the sort expert's carry height, m (default 0.20; see benchmarks/target_visibility.py)",
+    )
+    p.add_argument(
+        "--episode-length",
+        type=int,
+        default=None,
+        help="record: env step limit of the demos (default: the task's); evaluations follow the recording",
+    )
     absolute = lambda s: Path(s).resolve()  # noqa: E731  (rel() and summary.json need absolute paths)
     p.add_argument("--data-dir", type=absolute, default=REPO / "data")
     p.add_argument("--runs-dir", type=absolute, default=REPO / "outputs" / "reproduce")
@@ -737,6 +792,7 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "val_episodes",
         "test_episodes",
         "eval_batch_size",
+        "episode_length",
     ):
         value = getattr(ns, name)
         if value is not None and value <= 0:
@@ -744,7 +800,9 @@ def parse_args(argv: list[str] | None = None) -> Args:
     for item in ns.forget:
         task, _, pol = item.partition("/")
         if task not in TASKS or pol not in POLICIES:
-            p.error(f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}")
+            p.error(
+                f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}"
+            )
     if ns.save_freq is None:
         ns.save_freq = max(1, ns.steps // 10)  # checkpoints at least every 10 % of the run
     elif ns.save_freq > max(1, ns.steps // 10):

@@ -219,6 +219,12 @@ def test_overwrite_replaces_only_a_dataset(tmp_path, capsys):
         (["--task", "sort", "--num-episodes", "0"], "--num-episodes must be positive"),
         (["--task", "sort", "--action-space", "cartesian"], "ee_pose, joint"),
         (["--task", "sort", "--images", "jpeg"], "video, png"),
+        (["--task", "sort", "--episode-length", "0"], "--episode-length must be >= 1"),
+        (
+            ["--task", "sort", "--carry-height", "0.9"],
+            "--carry-height 0.9: carry_height=0.9 m is outside [0.1, 0.6]",
+        ),
+        (["--task", "push_button", "--carry-height", "0.4"], "the push_button expert has no option"),
     ],
 )
 def test_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
@@ -260,3 +266,27 @@ def test_interrupted_record_leaves_no_partial_dataset(tmp_path, monkeypatch, ove
     else:
         assert not root.exists()
     assert [p.name for p in tmp_path.iterdir()] == (["ds"] if overwrite else [])
+
+
+def test_carry_height_and_episode_length_shape_the_demos_and_their_provenance(tmp_path):
+    """A higher sort carry is what the demos do, and the recording says so (and its step limit)."""
+    for carry, expected in ((None, 0.2), (0.4, 0.4)):
+        root = tmp_path / f"carry_{carry}"
+        record(
+            RecordConfig(
+                task="sort",
+                root=root,
+                num_episodes=1,
+                images="png",
+                progress=False,
+                carry_height=carry,
+                episode_length=240,
+            )
+        )
+        info = json.loads((root / RECORDING_INFO).read_text())
+        assert info["episode_length"] == 240
+        assert info["expert_options"] == {"carry_height": expected}
+        table = pq.read_table(next((root / "data").rglob("*.parquet")))
+        z = np.stack(table[OBS_EE_POSE].to_numpy(zero_copy_only=False))[:, 2]
+        closed = np.stack(table[ACTION].to_numpy(zero_copy_only=False))[:, -1] > 0.5
+        assert abs(z[closed].max() - expected) < 0.02  # the pinch point's height while holding the block

@@ -448,3 +448,53 @@ def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
         ["collect", *FAST, "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")]
     )
     assert not (tmp_path / "res").exists()
+
+
+def _recording(root: Path, **info: object) -> None:
+    (root / "meta").mkdir(parents=True)
+    (root / "meta" / "info.json").write_text("{}")
+    (root / "meta" / "ghcbc_recording.json").write_text(json.dumps(info))
+
+
+def test_evaluations_run_the_episode_length_the_demos_were_recorded_with(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    data = tmp_path / "data"
+    for space in ("ee_pose", "joint"):
+        _recording(data / f"sort_{space}", episode_length=240, expert_options={"carry_height": 0.4})
+    for stage in ("evaluate", "test"):
+        runs = tmp_path / stage
+        for task in ("sort", "push_button"):
+            run = _fake_run(runs, task, "act", {500: 1}, 500)
+            if stage == "evaluate":
+                shutil.rmtree(run / "eval" / "000500")
+        argv = [stage, "--tasks", "sort", "push_button", "--policies", "act", "--runs-dir", str(runs)]
+        reproduce.main([*argv, "--data-dir", str(data), "--dry-run", *FAST])
+        sort, push = _commands(capsys)
+        assert "--env.task=sort" in sort and "--env.episode_length=240" in sort
+        assert "--env.task=push_button" in push and "episode_length" not in push  # the task's default
+    argv = ["blind-floor", "--tasks", "sort", "--data-dir", str(data), "--results-dir", str(tmp_path)]
+    reproduce.main([*argv, "--dry-run", *FAST])
+    (floor,) = _commands(capsys)
+    assert "--episode-length=240" in floor
+
+
+def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    base = ["record", "--data-dir", str(tmp_path), "--dry-run", *FAST]
+    reproduce.main(
+        [*base, "--tasks", "sort", "push_button", "--carry-height", "0.4", "--episode-length", "240"]
+    )
+    cmds = _commands(capsys)
+    assert len(cmds) == 4  # two tasks, EE and joint demos
+    for c in cmds:
+        assert "--episode-length 240" in c
+        assert ("--carry-height 0.4" in c) == ("--task sort" in c)  # the sort expert's option only
+    _recording(tmp_path / "sort_ee_pose", episode_length=None, expert_options={"carry_height": 0.2})
+    with pytest.raises(
+        SystemExit, match=r"--carry-height 0.4: .*sort_ee_pose was recorded with 0.2; pass another --data-dir"
+    ):
+        reproduce.main([*base, "--tasks", "sort", "--carry-height", "0.4"])
+    reproduce.main([*base, "--tasks", "sort"])  # no option asked: the recorded world is reused
+    assert "sort_ee_pose exists, skipping" in capsys.readouterr().out

@@ -72,11 +72,17 @@ def make_env(
     action_space: str = "ee_pose",
     lighting: str = "default",
     image_size: tuple[int, int] = WRIST_IMAGE_SIZE,
+    episode_length: int | None = None,
 ):
     from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
 
     return SawyerEnv(
-        task=task, action_space=action_space, lighting=lighting, render_mode="rgb_array", image_size=image_size
+        task=task,
+        action_space=action_space,
+        lighting=lighting,
+        render_mode="rgb_array",
+        image_size=image_size,
+        max_episode_steps=episode_length,
     )
 
 
@@ -127,6 +133,8 @@ class RecordConfig:
     max_seed_tries: int | None = None  # default: 2 x num_episodes + 10
     progress: bool = True
     image_size: tuple[int, int] = WRIST_IMAGE_SIZE  # (height, width) of the wrist frames
+    episode_length: int | None = None  # env step limit while recording; None: the task's default
+    carry_height: float | None = None  # sort expert's carry height (m); None: its default
 
     def __post_init__(self) -> None:
         check_choice("--task", self.task, TASKS)
@@ -142,11 +150,24 @@ class RecordConfig:
                 f"--vcodec {self.vcodec!r} is not a video encoder of this PyAV build; use e.g. {DEFAULT_VCODEC}"
             )
         self.image_size = check_image_size(self.image_size, "--image-size")
+        if self.episode_length is not None and self.episode_length < 1:
+            raise ValueError(f"--episode-length must be >= 1 env steps, got {self.episode_length}")
+        if self.carry_height is not None:
+            from lerobot_ghcbc.experts import make_expert
+
+            try:
+                make_expert(self.task, **self.expert_options)
+            except ValueError as e:
+                raise ValueError(f"--carry-height {self.carry_height}: {e}") from None
         self.root = Path(self.root)
         if self.repo_id is None:
             self.repo_id = f"local/ghcbc_sawyer_{self.task}_{self.action_space}"
         if self.max_seed_tries is None:
             self.max_seed_tries = 2 * self.num_episodes + 10
+
+    @property
+    def expert_options(self) -> dict[str, float]:
+        return {} if self.carry_height is None else {"carry_height": self.carry_height}
 
 
 def _is_video_encoder(name: str) -> bool:
@@ -166,8 +187,8 @@ def record(cfg: RecordConfig) -> dict:
     check_output_root(cfg.root, cfg.overwrite)  # fail before building the env
     from lerobot_ghcbc.experts import make_expert
 
-    env = make_env(cfg.task, image_size=cfg.image_size)
-    expert = make_expert(cfg.task)
+    env = make_env(cfg.task, image_size=cfg.image_size, episode_length=cfg.episode_length)
+    expert = make_expert(cfg.task, **cfg.expert_options)
     fps = round(1.0 / env.unwrapped.control_dt)
     use_videos = cfg.images == "video"
     start = time.perf_counter()
@@ -218,6 +239,9 @@ def record(cfg: RecordConfig) -> dict:
             "images": cfg.images,
             "vcodec": cfg.vcodec if use_videos else None,
             "image_size": list(cfg.image_size),
+            # Evaluate with the same limit (`--env.episode_length`); None: the task's default.
+            "episode_length": cfg.episode_length,
+            "expert_options": expert.options(),
         }
         (staging / RECORDING_INFO).write_text(json.dumps(info, indent=2))
         write_annotation_info(staging, GRIPPER_INDEX, (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD))
@@ -268,6 +292,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="wrist image height and width, pixels (evaluate with --env.image_height H --env.image_width W)",
     )
     p.add_argument(
+        "--episode-length",
+        type=int,
+        default=None,
+        help="env step limit per demo (default: the task's); evaluate with --env.episode_length N",
+    )
+    p.add_argument(
+        "--carry-height",
+        type=float,
+        default=None,
+        help="sort only: the expert's carry height, m above the table (default 0.20)",
+    )
+    p.add_argument(
         "--overwrite",
         action="store_true",
         help="replace an existing --root dataset once the new one is done (refused for anything else)",
@@ -292,6 +328,8 @@ def main(argv: list[str] | None = None) -> int:
             images=args.images,
             vcodec=args.vcodec,
             image_size=tuple(args.image_size),
+            episode_length=args.episode_length,
+            carry_height=args.carry_height,
             overwrite=args.overwrite,
             push_to_hub=args.push_to_hub,
             progress=not args.no_progress,

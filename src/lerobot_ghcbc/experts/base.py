@@ -73,6 +73,10 @@ class WaypointExpert(abc.ABC):
         self._plan = np.zeros((0, 8), dtype=np.float32)
         self._step = 0
 
+    def options(self) -> dict[str, float]:
+        """The expert's settings that differ between recordings (kept in the dataset's provenance)."""
+        return {}
+
     @abc.abstractmethod
     def waypoints(self, state: dict[str, np.ndarray], ee_pose: np.ndarray) -> list[Waypoint]:
         """Waypoints from the privileged object state and the current (8,) EE pose."""
