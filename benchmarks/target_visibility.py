@@ -81,6 +81,11 @@ def in_view(points: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_d
     return (depth > 0) & (col >= 0) & (col <= width) & (row >= 0) & (row <= height)
 
 
+def _median(rows: list[dict], key: str) -> float | None:
+    values = [r[key] for r in rows if r[key] is not None]
+    return float(np.median(values)) if values else None
+
+
 def analyse(root: Path, fovy: float | None = None) -> dict:
     recording = json.loads((root / "meta" / "ghcbc_recording.json").read_text())
     task = recording["task"]
@@ -122,6 +127,8 @@ def analyse(root: Path, fovy: float | None = None) -> dict:
         seen = {p: view(i) for p, i in frames.items()}
         release = after[np.argmax(grip_cmd[after] <= 0.5)]
         first_seen = next((i for i in after if i < release and view(i)[0]), None)
+        # The rise is the same whatever the scene; where to head matters from the carry's start.
+        seen_in_carry = next((i for i in after if carry <= i < release and view(i)[0]), None)
         # What if the carry ran straight at height h from above the grasp to above the release point?
         path_s = np.linspace(0.0, 1.0, 51)
         path = path_s[:, None] * (ee[release, :2] - ee[close, :2]) + ee[close, :2]
@@ -137,6 +144,10 @@ def analyse(root: Path, fovy: float | None = None) -> dict:
                 "opening_in_view": {p: bool(v[1:].all()) for p, v in seen.items()},
                 "steps_close_to_centre_seen": None if first_seen is None else int(first_seen - close),
                 "steps_close_to_release": int(release - close),
+                "steps_carry_start_to_centre_seen": None
+                if seen_in_carry is None
+                else int(seen_in_carry - carry),
+                "steps_carry_start_to_release": int(release - carry),
                 "centre_in_view_if_carried_at": {
                     f"{h:.2f}": bool(view(lift, np.r_[ee[close, :2], h])[0]) for h in HEIGHTS
                 },
@@ -156,6 +167,8 @@ def analyse(root: Path, fovy: float | None = None) -> dict:
         "centre_seen_before_release": len(waits),
         "steps_close_to_centre_seen_median": float(np.median(waits)) if waits else None,
         "steps_close_to_release_median": float(np.median([r["steps_close_to_release"] for r in rows])),
+        "steps_carry_start_to_centre_seen_median": _median(rows, "steps_carry_start_to_centre_seen"),
+        "steps_carry_start_to_release_median": _median(rows, "steps_carry_start_to_release"),
         "centre_in_view_at_lift_off_if_carried_at": {
             f"{h:.2f}": sum(r["centre_in_view_if_carried_at"][f"{h:.2f}"] for r in rows) for h in HEIGHTS
         },
@@ -199,6 +212,11 @@ def main() -> None:
         f"  steps from the grasp toggle until the centre is first in view, median: "
         f"{result['steps_close_to_centre_seen_median']} (in {result['centre_seen_before_release']} demos), "
         f"until the release toggle: {result['steps_close_to_release_median']}"
+    )
+    print(
+        f"  steps from the carry's start (the hand moving towards the goal) until the centre is in view, "
+        f"median: {result['steps_carry_start_to_centre_seen_median']}, "
+        f"until the release toggle: {result['steps_carry_start_to_release_median']}"
     )
     print(
         "  centre in view at lift-off if the pinch point were at H (m):",
