@@ -84,6 +84,25 @@ def test_matching_env_passes_and_another_task_warns(checkpoint, caplog: pytest.L
     assert "trained on task 'sort'" in caplog.text and "--env.task=push_button" in caplog.text
 
 
+def test_demos_of_a_longer_episode_warn_until_the_env_runs_as_long(
+    checkpoint, caplog: pytest.LogCaptureFixture
+) -> None:
+    path = checkpoint("ghcbc", "ee_pose", dataset_task="sort")
+    recording = json.loads(next(path.parent.rglob("ghcbc_recording.json")).read_text())
+    next(path.parent.rglob("ghcbc_recording.json")).write_text(
+        json.dumps({**recording, "episode_length": 240})
+    )
+    assert read_checkpoint(path).episode_length == 240
+    env = {"task": "sort", "action_space": "ee_pose", "image_height": 32, "image_width": 40}
+    with caplog.at_level(logging.WARNING):
+        check_checkpoint_env(path, SawyerEnvConfig(**env))
+    assert "240-step limit" in caplog.text and "--env.episode_length=240" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        check_checkpoint_env(path, SawyerEnvConfig(**env, episode_length=240))
+    assert not caplog.records
+
+
 @pytest.mark.parametrize(
     ("kind", "ckpt_space", "flags", "message"),
     [

@@ -15,7 +15,9 @@ checkpoints trained on our datasets are covered too (first source found wins):
   ``meta/info.json`` (its root from ``train_config.json``), else the normaliser statistics saved with
   the checkpoint (joint targets track ``observation.state``, EE targets ``observation.ee_pose``);
 - task: the dataset's ``meta/ghcbc_recording.json``, else the training env (``train_config.json``
-  ``env.task``), else a task name in the dataset's repo id.
+  ``env.task``), else a task name in the dataset's repo id;
+- episode length: the dataset's ``meta/ghcbc_recording.json`` (demos recorded with
+  ``--episode-length``, e.g. sort's higher carry, need as many steps; another one is a warning).
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ class CheckpointNeeds:
     image_size: tuple[int, int] | None = None
     action_space: str | None = None
     task: str | None = None
+    episode_length: int | None = None  # the demos' env step limit, where they were recorded with one
     image_source: str = ""
     action_source: str = ""
     task_source: str = ""
@@ -83,6 +86,8 @@ def read_checkpoint(path: str | Path) -> CheckpointNeeds:
         needs.action_space = space
         needs.action_source = "the checkpoint's normaliser statistics (action mean vs state / EE-pose means)"
 
+    if recording and recording.get("episode_length"):
+        needs.episode_length = int(recording["episode_length"])
     env = train.get("env") or {}
     repo_tasks = [t for t in TASKS if t in str(dataset.get("repo_id", ""))]
     if recording and recording.get("task") in TASKS:
@@ -122,6 +127,12 @@ def mismatches(needs: CheckpointNeeds, env_cfg: Any) -> tuple[list[str], list[st
         warnings.append(
             f"{ckpt} was trained on task {needs.task!r} (from {needs.task_source}), but it is evaluated on "
             f"--env.task={env_cfg.task}. Pass --env.task={needs.task} unless that is what you want."
+        )
+    if needs.episode_length and needs.episode_length != env_cfg.episode_length:
+        warnings.append(
+            f"{ckpt} learnt from demos recorded with a {needs.episode_length}-step limit (the training "
+            f"dataset's {RECORDING_INFO}), but the env stops at {env_cfg.episode_length or 'the task default'}. "
+            f"Pass --env.episode_length={needs.episode_length} unless that is what you want."
         )
     return errors, warnings
 
