@@ -459,21 +459,19 @@ def stage_test(a: Args) -> None:
             print(f"[test] {run_dir}: no validated checkpoint yet (run evaluate first), skipping")
             continue
         ckpts = dict(checkpoints(run_dir))
-        for step in sorted(set(targets)):
-            name = f"{step:06d}"
-            evaluate_into(a, task, pol, ckpts[step], run_dir / "test" / name, TEST_SEED, a.test_episodes)
-            if pol in LATENT_PRIOR_POLICIES:
-                prior = ["--policy.latent_prior_at_inference=true"]
-                evaluate_into(
-                    a,
-                    task,
-                    pol,
-                    ckpts[step],
-                    run_dir / "test_prior" / name,
-                    TEST_SEED,
-                    a.test_episodes,
-                    prior,
-                )
+        steps = sorted(set(targets))
+        # The headline tests first, the z = 0 diagnostics after: a session that ends mid-stage
+        # then loses a diagnostic, not a reported number.
+        for step in steps:
+            evaluate_into(
+                a, task, pol, ckpts[step], run_dir / "test" / f"{step:06d}", TEST_SEED, a.test_episodes
+            )
+        if pol not in LATENT_PRIOR_POLICIES:
+            continue
+        for step in steps:
+            out = run_dir / "test_prior" / f"{step:06d}"
+            prior = ["--policy.latent_prior_at_inference=true"]
+            evaluate_into(a, task, pol, ckpts[step], out, TEST_SEED, a.test_episodes, prior)
 
 
 def blind_floor_available() -> bool:

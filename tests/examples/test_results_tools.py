@@ -405,14 +405,15 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     reproduce.main(base)
     out = capsys.readouterr().out
     cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
-    # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; its z=0 run and both runs of the final
-    # checkpoint (2000) remain. row1: best == final == 1000, once (plain). act: unfinished, skipped.
+    # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; the final checkpoint's (2000)
+    # headline test comes before both z=0 runs. row1: best == final == 1000, once (plain). act:
+    # unfinished, skipped.
     where = [
         (c.split("--output_dir=")[1].split()[0].split(str(tmp_path))[1], "latent_prior" in c) for c in cmds
     ]
     assert where == [
-        ("/sort/ghcbc/test_prior/001000.partial", True),
         ("/sort/ghcbc/test/002000.partial", False),
+        ("/sort/ghcbc/test_prior/001000.partial", True),
         ("/sort/ghcbc/test_prior/002000.partial", True),
         ("/sort/row1/test/001000.partial", False),
     ]
