@@ -55,6 +55,8 @@ class EvalPoint:
     eval_info: Path
     seed: int | None = None  # first evaluation seed
     failures: dict[str, int] = field(default_factory=dict, compare=False)
+    # of the `timeout` failures, those holding the object over its goal (None: not recorded)
+    timeout_over_goal: int | None = field(default=None, compare=False)
 
     @property
     def pc_success(self) -> float:
@@ -107,6 +109,7 @@ def read_eval_info(path: Path, step: int, seed: int | None = None) -> EvalPoint:
         eval_info=path,
         seed=seed,
         failures=read_failures(path.parent, info),
+        timeout_over_goal=(info.get("ghcbc_outcomes") or {}).get("timeout_over_goal"),
     )
 
 
@@ -142,6 +145,7 @@ def result_record(point: EvalPoint | None) -> dict[str, Any] | None:
         "pc_success": round(point.pc_success, 1),
         "ci95": point.ci95,
         "failures": dict(point.failures),
+        "timeout_over_goal": point.timeout_over_goal,
         "eval_info": str(point.eval_info),
     }
 
@@ -209,6 +213,7 @@ def summarise(
     entry["failures"] = dict(source.failures)
     entry["failures_from"] = label if source.failures else None
     entry["failures_n_episodes"] = source.n_episodes
+    entry["failures_timeout_over_goal"] = source.timeout_over_goal
     return {**entry, **meta}
 
 
@@ -359,10 +364,16 @@ def _at(t: dict[str, Any] | None) -> str:
     return f" @{t['step']}" if t else ""
 
 
-def _failures(f: dict[str, int] | None, n: int | None) -> str:
-    """Most frequent first, with the share of all episodes ("wrong_box 30 (60 %)")."""
-    share = (lambda v: f" ({100 * v / n:.0f} %)") if n else (lambda v: "")
-    shown = [f"{k} {v}{share(v)}" for k, v in sorted((f or {}).items(), key=lambda kv: -kv[1]) if v]
+def _failures(f: dict[str, int] | None, n: int | None, over_goal: int | None = None) -> str:
+    """Most frequent first, with the share of all episodes ("wrong_box 30 (60 %)"); a timeout count
+    also says how many held the object over the goal ("timeout 12 (24 %, 9 over the goal)")."""
+
+    def share(k: str, v: int) -> str:
+        parts = [f"{100 * v / n:.0f} %"] if n else []
+        parts += [f"{over_goal} over the goal"] if k == "timeout" and over_goal is not None else []
+        return f" ({', '.join(parts)})" if parts else ""
+
+    shown = [f"{k} {v}{share(k, v)}" for k, v in sorted((f or {}).items(), key=lambda kv: -kv[1]) if v]
     return ", ".join(shown) if shown else "–"
 
 
@@ -459,7 +470,8 @@ def markdown_table(summary: dict[str, Any]) -> str:
         ]
         out.append("|---|---|---|---|")
         out += [
-            f"| {t} | {n} | {r['failures_from']} | {_failures(r['failures'], r.get('failures_n_episodes'))} |"
+            f"| {t} | {n} | {r['failures_from']} | "
+            f"{_failures(r['failures'], r.get('failures_n_episodes'), r.get('failures_timeout_over_goal'))} |"
             for t, n, r in failing
         ]
         out += [

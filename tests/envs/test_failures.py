@@ -6,7 +6,9 @@ Each rollout edits the task's scripted expert (drops the block, picks a distract
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
@@ -26,9 +28,9 @@ SETTLE_STEPS = 25  # held after the plan, so a released object lands before the 
 Plan = Callable[[SawyerEnv, dict, np.ndarray], list[Waypoint]]
 
 
-def rollout(task: str, plan: Plan, seed: int = 0) -> tuple[str, SawyerEnv]:
+def rollout(task: str, plan: Plan, seed: int = 0, outcome_log: Path | None = None) -> tuple[str, SawyerEnv]:
     """Run ``plan(env, privileged_state, ee_pose)``'s waypoints, then hold; return the final outcome."""
-    env = SawyerEnv(task=task, action_space="ee_pose", max_episode_steps=1000)
+    env = SawyerEnv(task=task, action_space="ee_pose", max_episode_steps=1000, outcome_log=outcome_log)
     obs, _ = env.reset(seed=seed)
     ee = np.asarray(obs["ee_pose"], dtype=np.float64)
     expert = make_expert(task)
@@ -185,3 +187,27 @@ def test_outcome_only_at_the_episode_end() -> None:
     env.close()
     assert ["outcome" in i for i in infos] == [False, False, True]
     assert infos[-1]["outcome"] == "no_press"
+
+
+@pytest.mark.parametrize(
+    ("task", "plan", "over_goal"),
+    [
+        ("sort", first("sort", 5), True),  # carried over the target box, never lowered nor opened
+        ("sort", first("sort", 4), False),  # lifted above the tray
+        ("basketball", first("basketball", 6), True),  # over the hoop
+        ("basketball", first("basketball", 5), False),  # lifted where it lay
+    ],
+)
+def test_outcome_log_tells_timeouts_over_the_goal(
+    task: str, plan: Plan, over_goal: bool, tmp_path: Path
+) -> None:
+    log = tmp_path / "outcomes.jsonl"
+    outcome, _ = rollout(task, plan, seed=3, outcome_log=log)
+    (record,) = [json.loads(line) for line in log.read_text().splitlines()]
+    assert (outcome, record["outcome"], record["held_over_goal"]) == ("timeout", "timeout", over_goal)
+
+
+def test_push_button_has_no_goal_to_hold_over(tmp_path: Path) -> None:
+    log = tmp_path / "outcomes.jsonl"
+    rollout("push_button", idle, seed=3, outcome_log=log)
+    assert json.loads(log.read_text())["held_over_goal"] is None

@@ -113,14 +113,16 @@ def test_train_hours_sums_sessions_between_their_first_and_last_step_lines(tmp_p
     assert train_hours([tmp_path / "absent.log"]) == (None, {})
 
 
-def _eval(path: Path, n: int, k: int, failures: dict[str, int] | None = None) -> None:
+def _eval(
+    path: Path, n: int, k: int, failures: dict[str, int] | None = None, over_goal: int | None = None
+) -> None:
     path.mkdir(parents=True)
     info: dict = {
         "overall": {"pc_success": 100 * k / n, "n_episodes": n},
         "per_task": [{"metrics": {"successes": [True] * k + [False] * (n - k)}}],
     }
     if failures is not None:
-        info["ghcbc_outcomes"] = {"failures": failures, "episodes": []}
+        info["ghcbc_outcomes"] = {"failures": failures, "episodes": [], "timeout_over_goal": over_goal}
     (path / "eval_info.json").write_text(json.dumps(info))
 
 
@@ -128,8 +130,20 @@ def test_read_eval_info_counts_successes_and_failure_categories(tmp_path: Path) 
     _eval(tmp_path / "a", 20, 7, {"wrong_box": 9, "timeout": 4})
     p = read_eval_info(tmp_path / "a" / "eval_info.json", 1000, seed=100_000)
     assert (p.n_success, p.seeds, p.failures) == (7, "100000..100019", {"wrong_box": 9, "timeout": 4})
+    assert p.timeout_over_goal is None  # evaluated before held_over_goal was recorded
     _eval(tmp_path / "b", 20, 7)  # evaluated before failure categories existed
     assert read_eval_info(tmp_path / "b" / "eval_info.json", 1000).failures == {}
+
+
+def test_timeouts_over_the_goal_reach_the_test_record_and_the_failure_table(tmp_path: Path) -> None:
+    _eval(tmp_path / "t", 100, 15, {"no_grasp": 45, "timeout": 33, "dropped": 7}, over_goal=21)
+    test = read_eval_info(tmp_path / "t" / "eval_info.json", 12000, seed=200_000)
+    val = _pts(tmp_path / "v", {12000: 4})
+    entry = summarise(val, {}, tests={12000: test})
+    assert entry["test"]["best"]["timeout_over_goal"] == 21 and entry["failures_timeout_over_goal"] == 21
+    meta = {"train_steps": 12000, "batch_size": 8, "n_demos": 50}
+    table = markdown_table({"sort": {"ghcbc": {**entry, **meta}}})
+    assert "no_grasp 45 (45 %), timeout 33 (33 %, 21 over the goal), dropped 7 (7 %)" in table
 
 
 def _fake_run(

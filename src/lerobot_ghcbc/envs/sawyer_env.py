@@ -124,7 +124,10 @@ class SawyerEnv(gym.Env):
         self._camera_jitter = CameraJitter(self.model, WRIST_CAMERA, camera_jitter_mm, camera_jitter_deg)
         # The offscreen buffer (MJCF: 320 x 240) must hold the wrist image.
         glob = self.model.vis.global_
-        glob.offheight, glob.offwidth = max(glob.offheight, self.image_size[0]), max(glob.offwidth, self.image_size[1])
+        glob.offheight, glob.offwidth = (
+            max(glob.offheight, self.image_size[0]),
+            max(glob.offwidth, self.image_size[1]),
+        )
         self._task = TASK_CLASSES[task](self.model, unseen_colours=distractor_colours == "unseen")
         self.conditions = {
             "lighting": lighting,
@@ -276,6 +279,8 @@ class SawyerEnv(gym.Env):
             "task": self.task,
             "outcome": outcome,
             "steps": self._steps,
+            # Tells "carried it to the goal, never let go" from "still on the way" among timeouts.
+            "held_over_goal": self._task.held_over_goal(self.data),
             "action_space": self.action_space_name,
             **self.conditions,
         }
@@ -315,4 +320,3 @@ class SawyerEnv(gym.Env):
             "ik_position_error": float(pos_err),
             "ik_rotation_error": float(rot_err),
         }
-

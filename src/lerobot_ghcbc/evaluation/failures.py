@@ -7,7 +7,8 @@
     failure_counts("outputs/eval/ghcbc_push_button")  # {"timeout": 0, "weak_press": 3, ...}
 
 ``attach_outcomes(eval_dir)`` also stores the episodes and counts in ``eval_info.json`` under
-``"ghcbc_outcomes"``, so a copy of that one file carries them (``failure_counts(eval_info_dict)``).
+``"ghcbc_outcomes"``, so a copy of that one file carries them (``failure_counts(eval_info_dict)``),
+with ``timeout_over_goal``: how many timeouts ended holding the object over its goal.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from lerobot_ghcbc.envs.outcomes import FAILURE_CATEGORIES, OUTCOMES_FILE, SUCCE
 
 EVAL_INFO = "eval_info.json"
 OUTCOMES_KEY = "ghcbc_outcomes"
+EPISODE_KEYS = ("seed", "outcome", "steps", "held_over_goal")  # per episode; the other keys are conditions
 
 
 def read_outcomes(eval_dir: str | Path) -> list[dict[str, Any]]:
@@ -62,6 +64,14 @@ def count(records: list[dict[str, Any]]) -> dict[str, int]:
     return {c: counts.get(c, 0) for c in dict.fromkeys([*categories, *sorted(counts)])}
 
 
+def timeouts_over_goal(records: list[dict[str, Any]]) -> int | None:
+    """Timeouts that ended holding the object over its goal (never let go); None when the records
+    do not say (push_button, or logs written before ``held_over_goal`` was recorded)."""
+    if not records or any(r.get("held_over_goal") is None for r in records):
+        return None
+    return sum(r["outcome"] == "timeout" and bool(r["held_over_goal"]) for r in records)
+
+
 def failure_counts(source: str | Path | dict[str, Any]) -> dict[str, int]:
     """``{category: episodes}`` of an evaluation: an eval output dir, its ``eval_info.json`` path, or an
     eval_info dict that went through :func:`attach_outcomes`. Successes are not counted."""
@@ -83,13 +93,19 @@ def attach_outcomes(eval_dir: str | Path) -> dict[str, Any]:
     info = json.loads(info_path.read_text())
     info[OUTCOMES_KEY] = {
         "failures": count(records),
-        "episodes": [{"seed": r["seed"], "outcome": r["outcome"], "steps": r["steps"]} for r in records],
-        "conditions": {k: v for k, v in records[0].items() if k not in ("seed", "outcome", "steps")}
-        if records
-        else {},
+        "timeout_over_goal": timeouts_over_goal(records),
+        "episodes": [{k: r[k] for k in EPISODE_KEYS if k in r} for r in records],
+        "conditions": {k: v for k, v in records[0].items() if k not in EPISODE_KEYS} if records else {},
     }
     info_path.write_text(json.dumps(info, indent=2))
     return info
 
 
-__all__ = ["OUTCOMES_KEY", "attach_outcomes", "count", "failure_counts", "read_outcomes"]
+__all__ = [
+    "OUTCOMES_KEY",
+    "attach_outcomes",
+    "count",
+    "failure_counts",
+    "read_outcomes",
+    "timeouts_over_goal",
+]

@@ -56,6 +56,11 @@ class Task(abc.ABC):
     def failure(self, data: mujoco.MjData) -> str:
         """Why an unsuccessful episode that ends now failed: one of ``outcomes.FAILURE_CATEGORIES[name]``."""
 
+    def held_over_goal(self, data: mujoco.MjData) -> bool | None:
+        """Whether the hand holds the object over its goal now, where letting go would count as
+        ``missed_*`` or succeed (recorded at a ``timeout``); None for tasks without a carry."""
+        return None
+
     @abc.abstractmethod
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         """Poses an expert needs, robot base frame, quaternions (x, y, z, w)."""

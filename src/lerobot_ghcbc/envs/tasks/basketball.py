@@ -57,6 +57,9 @@ class BasketballTask(Task):
             return "missed_hoop" if self._released_near_hoop else "dropped"
         return "no_grasp"
 
+    def held_over_goal(self, data: mujoco.MjData) -> bool:
+        return self._hand.holds(data, "ball") and self._near_hoop(data)
+
     def _near_hoop(self, data: mujoco.MjData) -> bool:
         rim = data.body("hoop_rim")
         local = rim.xmat.reshape(3, 3).T @ (data.body("ball").xpos - rim.xpos)

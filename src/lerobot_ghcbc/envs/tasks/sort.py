@@ -130,11 +130,16 @@ class SortTask(Task):
             return "grasped_distractor"
         return "no_grasp"
 
+    def held_over_goal(self, data: mujoco.MjData) -> bool:
+        return self._hand.holds(data, f"block_{self.target_block}") and self._over_target_box(data)
+
     def _over_target_box(self, data: mujoco.MjData) -> bool:
         """The target block above the target box's footprint grown by MISS_MARGIN (box frame, xy)."""
         box = data.body(f"box_{self.target_box}")
         local = box.xmat.reshape(3, 3).T @ (data.body(f"block_{self.target_block}").xpos - box.xpos)
-        return bool(abs(local[0]) < BOX_LENGTH / 2 + MISS_MARGIN and abs(local[1]) < BOX_WIDTH / 2 + MISS_MARGIN)
+        return bool(
+            abs(local[0]) < BOX_LENGTH / 2 + MISS_MARGIN and abs(local[1]) < BOX_WIDTH / 2 + MISS_MARGIN
+        )
 
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         block = data.body(f"block_{self.target_block}")
