@@ -15,6 +15,9 @@ from lerobot_ghcbc.evaluation.failures import failure_counts
 from lerobot_ghcbc.evaluation.robustness import CONDITIONS, applies, main
 
 SEED = 100000
+# Inference overrides reach lerobot-eval's policy config (examples/inference_variants.sh): chunks of 2
+# are refused unless ensembling is switched off in the same call.
+EXTRA = ["--env.episode_length=4", "--policy.temporal_ensemble_coeff=null", "--policy.n_action_steps=2"]
 
 
 def test_suite_writes_results_and_table(checkpoint, tmp_path: Path) -> None:
@@ -24,16 +27,18 @@ def test_suite_writes_results_and_table(checkpoint, tmp_path: Path) -> None:
     rc = main([
         "--policy-path", str(ckpt), "--task", "push_button", "--label", "tiny", "--n-episodes", "3",
         "--seed", str(SEED), "--batch-size", "2", "--device", "cpu", "--conditions", "default", "dimmer",
-        "--output", str(output), "--eval-root", str(evals), "--", "--env.episode_length=4",
+        "--output", str(output), "--eval-root", str(evals), "--", *EXTRA,
     ])  # fmt: skip
     assert rc == 0
     entry = json.loads(output.read_text())["tiny"]["push_button"]
     assert (entry["seed"], entry["n_episodes"]) == (SEED, 3)
+    assert entry["lerobot_eval_args"] == EXTRA
     for condition in ("default", "dimmer"):
         row = entry["conditions"][condition]
         assert row["n_episodes"] == 3 and row["pc_success"] == 0.0  # 4 steps cannot press the button
         assert list(row["failures"]) == list(FAILURE_CATEGORIES["push_button"])
         assert sum(row["failures"].values()) == 3
+        assert row["timeout_over_goal"] is None  # push_button has no goal to carry to
         eval_dir = Path(row["eval_dir"])
         assert failure_counts(eval_dir) == row["failures"]
         assert failure_counts(json.loads((eval_dir / "eval_info.json").read_text())) == row["failures"]

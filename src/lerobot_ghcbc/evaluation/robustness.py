@@ -98,6 +98,7 @@ def run_suite(
             "seed": seed,
             "n_episodes": n_episodes,
             "date": time.strftime("%Y-%m-%d"),
+            "lerobot_eval_args": list(extra or []),  # e.g. inference settings: part of what was measured
         }
     )
     rows = entry.setdefault("conditions", {})
@@ -122,6 +123,7 @@ def run_suite(
             "pc_success": info["overall"]["pc_success"],
             "n_episodes": info["overall"]["n_episodes"],
             "failures": info["ghcbc_outcomes"]["failures"],
+            "timeout_over_goal": info["ghcbc_outcomes"]["timeout_over_goal"],
             "eval_dir": str(out),
         }
         output.parent.mkdir(parents=True, exist_ok=True)
