@@ -40,7 +40,7 @@ def test_one_line_per_seeded_episode(tmp_path: Path) -> None:
     assert records[0] == {
         "seed": 5, "task": "sort", "outcome": "no_grasp", "steps": 3, "action_space": "joint",
         "lighting": "dimmer", "distractor_colours": "seen", "camera_jitter_mm": 0.0, "camera_jitter_deg": 0.0,
-        "table_texture": "default", "image_size": [120, 160],
+        "table_texture": "default", "image_size": [120, 160], "held_over_goal": False,
     }  # fmt: skip
 
 
