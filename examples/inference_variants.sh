@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Inference settings of one trained checkpoint, compared on validation seeds (issue 12): GHCBC's
 # temporal ensembling (Algorithm 2, m = 0.01: every action averages the ~20 predictions made for
-# that step, so a release predicted only by the newest ones opens the gripper late) against plain
+# that step, so a release predicted only by the newest ones may open the gripper late) against plain
 # execution of the newest prediction, one step or a chunk at a time. lerobot-eval runs each through
 # lerobot-ghcbc-robustness (default scene only), so every row has success, failure categories and the
 # timeouts that held the object over its goal. Pick a setting here; score it on test seeds after.
 #   CKPT=outputs/reproduce/sort/ghcbc/checkpoints/012000/pretrained_model TASK=sort N=20 \
-#     bash examples/inference_variants.sh
+#     bash examples/inference_variants.sh   # README "Inference settings": basketball, step 13500
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CKPT="${CKPT:-outputs/reproduce/sort/ghcbc/checkpoints/012000/pretrained_model}"
