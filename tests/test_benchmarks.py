@@ -1,4 +1,5 @@
-"""The sort box-visibility check's pinhole projection agrees with MuJoCo's own rendering."""
+"""Benchmark helpers: the sort box-visibility projection agrees with MuJoCo's rendering; the
+action-lead check finds demo rests and still video stretches."""
 
 import importlib.util
 from pathlib import Path
@@ -53,3 +54,27 @@ def test_points_behind_or_beside_the_camera_are_out_of_view():
     pos, mat = np.zeros(3), np.eye(3)  # looking along -z
     points = np.array([[0, 0, -1.0], [0, 0, 1.0], [5.0, 0, -1.0], [0, 5.0, -1.0]])
     assert visibility.in_view(points, pos, mat, 75.0).tolist() == [True, False, False, False]
+
+
+_LEAD_PATH = Path(__file__).parents[1] / "benchmarks" / "action_lead.py"
+_lead_spec = importlib.util.spec_from_file_location("action_lead", _LEAD_PATH)
+action_lead = importlib.util.module_from_spec(_lead_spec)
+_lead_spec.loader.exec_module(action_lead)
+
+
+def test_rest_runs_skip_turnarounds_shorter_than_min_run():
+    lead = np.array([0.2, 2.0, 6.0, 60.0, 6.0, 1.0, 1.0, 1.0, 1.0, 5.0, 0.0, 0.0])
+    assert action_lead.rest_runs(lead, rest_mm=3.0, min_run=3) == [(5, 9)]
+    assert action_lead.rest_runs(lead, rest_mm=3.0, min_run=2) == [(0, 2), (5, 9), (10, 12)]
+
+
+def test_motion_finds_the_still_start_and_when_the_scene_moves():
+    frames = np.zeros((40, 8, 8), dtype=np.uint8)
+    frames[20:] = (np.arange(20, 40) * 5)[:, None, None]  # still for 20 frames, then changing
+    moving_later = action_lead.motion(frames, stride=5, still=0.05)
+    assert moving_later["longest_still_from"] == 0
+    assert moving_later["longest_still_steps"] == 20
+    assert moving_later["still_share"] == round(15 / 35, 3)
+    assert not moving_later["never_leaves_start"]
+    stalled = action_lead.motion(np.zeros((40, 8, 8), dtype=np.uint8), stride=5, still=0.05)
+    assert stalled["never_leaves_start"] and stalled["still_share"] == 1.0
