@@ -54,6 +54,7 @@ def motion(frames: np.ndarray, stride: int = STRIDE, still: float = STILL) -> di
             "still_share": None,
             "longest_still_steps": 0,
             "longest_still_from": None,
+            "never_leaves_start": False,
         }
     change = np.abs(frames[stride:].astype(np.float32) - frames[:-stride]).mean(axis=(1, 2))
     runs = _runs(change < still, 1)
@@ -106,7 +107,7 @@ def video_motion(folder: Path) -> dict:
         "n_episodes": len(episodes),
         "n_still_over_half": sum(s > 0.5 for s in shares),
         "n_never_leave_start": sum(e["never_leaves_start"] for e in episodes),
-        "median_still_share": float(np.median(shares)),
+        "median_still_share": float(np.median(shares)) if shares else None,
         "episodes": episodes,
     }
 
@@ -154,10 +155,11 @@ def main() -> None:
         f"{demos['median_rest_share']:.0%} of the steps"
     )
     for ev in result["evaluations"]:
+        share = ev["median_still_share"]
         print(
             f"{ev['videos']}: {ev['n_episodes']} episodes, {ev['n_never_leave_start']} never leave the start, "
             f"{ev['n_still_over_half']} stand still over half their steps, "
-            f"median still share {ev['median_still_share']:.0%}"
+            f"median still share {'n/a' if share is None else f'{share:.0%}'}"
         )
     print(f"wrote {output}")
 

@@ -78,3 +78,5 @@ def test_motion_finds_the_still_start_and_when_the_scene_moves():
     assert not moving_later["never_leaves_start"]
     stalled = action_lead.motion(np.zeros((40, 8, 8), dtype=np.uint8), stride=5, still=0.05)
     assert stalled["never_leaves_start"] and stalled["still_share"] == 1.0
+    too_short = action_lead.motion(np.zeros((5, 8, 8), dtype=np.uint8), stride=5, still=0.05)
+    assert too_short["still_share"] is None and not too_short["never_leaves_start"]
