@@ -80,3 +80,67 @@ def test_motion_finds_the_still_start_and_when_the_scene_moves():
     assert stalled["never_leaves_start"] and stalled["still_share"] == 1.0
     too_short = action_lead.motion(np.zeros((5, 8, 8), dtype=np.uint8), stride=5, still=0.05)
     assert too_short["still_share"] is None and not too_short["never_leaves_start"]
+
+
+_TRACE_PATH = Path(__file__).parents[1] / "benchmarks" / "gripper_trace.py"
+_trace_spec = importlib.util.spec_from_file_location("gripper_trace", _TRACE_PATH)
+gripper_trace = importlib.util.module_from_spec(_trace_spec)
+_trace_spec.loader.exec_module(gripper_trace)
+
+
+def test_open_offset_is_the_first_step_below_the_open_threshold():
+    assert gripper_trace.open_offset(np.array([1.0, 0.9, 0.45, 0.39, 0.0])) == 3
+    assert gripper_trace.open_offset(np.array([1.0, 0.41, 0.6])) is None
+
+
+def test_summary_of_a_hover_that_keeps_postponing_the_opening():
+    # Grasp at step 2, over the goal from step 5; every chunk over the goal plans the opening 4
+    # steps ahead, so the sent command never opens: a hover.
+    n = 12
+    steps = [
+        {
+            "ee_xyz": [0.001 * i, 0.0, 0.3],
+            "goal_xyz": [0.0, 0.0, 0.25],
+            "held": i >= 2,
+            "over_goal": i >= 5,
+            "chunk_min": 0.0 if i >= 5 else 1.0,
+            "chunk_open_at": 4 if i >= 5 else None,
+            "g_ref": 1.0,
+        }
+        for i in range(n)
+    ]
+    sent = np.ones(n)
+    e = gripper_trace.summarise(7, steps, sent)
+    assert (e["grasp_step"], e["first_over_goal_step"], e["steps_over_goal"]) == (2, 5, 7)
+    assert e["sent_open_step"] is None
+    assert e["steps_over_goal_planning_open"] == 7 and e["median_planned_open_offset"] == 4.0
+    assert e["median_moved_mm_over_goal"] == 1.0
+    sent[9:] = 0.2  # the ensemble lets it open at step 9
+    opened = gripper_trace.summarise(7, steps, sent)
+    assert opened["sent_open_step"] == 9 and opened["tcp_to_goal_mm_at_open"] == [9.0, 0.0, 50.0]
+    assert e["tcp_to_goal_mm_at_open"] == [11.0, 0.0, 50.0]  # never opened: the last step
+
+
+def test_aggregate_counts_hovers_and_the_offset_at_the_opening():
+    def episode(outcome, moved, offset, plan):
+        return {
+            "outcome": outcome,
+            "first_over_goal_step": None if offset is None else 100,
+            "median_moved_mm_over_goal": moved,
+            "tcp_to_goal_mm_at_open": offset,
+            "median_planned_open_offset": plan,
+        }
+
+    episodes = [
+        episode("success", 8.0, [3.0, -4.0, 60.0], 10.0),
+        episode("timeout", 0.4, [30.0, -40.0, 65.0], 18.0),
+        episode("missed_hoop", 0.7, [-6.0, 8.0, 62.0], None),
+        episode("no_grasp", None, None, None),
+    ]
+    s = gripper_trace.aggregate(episodes)
+    assert (s["n_episodes"], s["n_reached_goal"], s["n_hovering"]) == (4, 3, 2)
+    assert s["hovering_outcomes"] == {"timeout": 1, "missed_hoop": 1}
+    assert s["median_xy_distance_mm_at_open"] == 10.0  # 5, 10, 50 mm
+    assert s["median_planned_open_offset_hovering"] == 18.0
+    assert s["median_planned_open_offset_successes"] == 10.0
+    assert gripper_trace.aggregate(episodes[-1:]) == {"n_episodes": 1, "n_reached_goal": 0}
