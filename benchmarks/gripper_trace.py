@@ -35,11 +35,10 @@ MOVING_MM = 1.0  # a recorded EE target that moves less than this per step is re
 HOVER_MM = 1.0  # a hand over the goal that moves less than this per step (median) hovers
 
 
-def goal_point(state: dict[str, np.ndarray], task: str) -> np.ndarray:
-    """Where the object must go (world frame): the hoop rim's centre, or the target box's rim centre."""
-    if task == "basketball":
-        return state["hoop_rim_pos"]
-    return state["target_box_pos"] + [0.0, 0.0, float(state["target_box_height"][0])]
+def goal_point(state: dict[str, np.ndarray]) -> np.ndarray:
+    """Where the object must go (world frame): the centre of the task's goal opening (the hoop's
+    rim, or the target box's rim)."""
+    return state["goal_opening"][0]
 
 
 def demo_release_timing(root: Path) -> dict[str, Any]:
@@ -67,7 +66,7 @@ def demo_release_timing(root: Path) -> dict[str, Any]:
             rest += 1
         rows.append((len(a), close, release, rest, len(a) - release))
         env.reset(seed=int(seed))
-        offsets.append((tcp[episodes == ep][release] - goal_point(env.privileged_state(), task)) * 1000)
+        offsets.append((tcp[episodes == ep][release] - goal_point(env.privileged_state())) * 1000)
     env.close()
     med = np.median(np.array(rows), axis=0)
     keys = ("length", "grasp_step", "release_step", "rest_before_release", "steps_after_release")
@@ -130,7 +129,7 @@ def trace_episodes(policy_path: Path, task: str, seed: int, n_episodes: int, dev
                 "held": bool(task_state._hand.holds(sim.data, held_body)),
                 "over_goal": bool(task_state.held_over_goal(sim.data)),
                 "ee_xyz": sim.ee_pose()[:3].tolist(),
-                "goal_xyz": goal_point(sim.privileged_state(), task).tolist(),
+                "goal_xyz": goal_point(sim.privileged_state()).tolist(),
             }
         )
         chunks.clear()

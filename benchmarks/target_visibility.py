@@ -25,7 +25,6 @@ import pyarrow.parquet as pq
 
 from lerobot_ghcbc.constants import WRIST_CAMERA
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
-from lerobot_ghcbc.envs.tasks.sort import BOX_HEIGHT, BOX_LENGTH, BOX_WIDTH
 from lerobot_ghcbc.world import ARM_JOINTS, WRIST_IMAGE_SIZE
 
 LIFT_MM = 20  # the block counts as lifted once the pinch point is this far above its grasp height
@@ -33,30 +32,15 @@ CARRY_MM = 20  # the carry has started once the pinch point is this far (xy) fro
 HEIGHTS = (0.20, 0.30, 0.40, 0.50)  # m, pinch-point heights for "if carried at H"
 
 
-def _rotation(quat_xyzw: np.ndarray) -> np.ndarray:
-    x, y, z, w = quat_xyzw
-    rot = np.empty(9)
-    mujoco.mju_quat2Mat(rot, np.array([w, x, y, z]))
-    return rot.reshape(3, 3)
-
-
 def goal_opening(env: SawyerEnv, task: str) -> np.ndarray:
-    """(5, 3), world frame: the centre and four points of the opening the object must enter.
-
-    sort: the target box's rim (centre, corners); basketball: the hoop's rim (centre, 4 points).
-    """
+    """(5, 3), world frame: the centre and four points of the opening the object must enter (the
+    task's own `goal_opening`: the target box's rim for sort, the hoop's rim for basketball)."""
     state = env.privileged_state()
-    if task == "sort":
-        corners = np.array([[0, 0], [1, 1], [1, -1], [-1, 1], [-1, -1]]) * [BOX_LENGTH / 2, BOX_WIDTH / 2]
-        local = np.c_[corners, np.full(5, BOX_HEIGHT)]
-        return state["target_box_pos"] + local @ _rotation(state["target_box_quat"]).T
-    if task == "basketball":
-        r = float(state["hoop_rim_radius"][0])
-        local = np.array([[0, 0, 0], [r, 0, 0], [-r, 0, 0], [0, r, 0], [0, -r, 0]])
-        return state["hoop_rim_pos"] + local @ _rotation(state["hoop_rim_quat"]).T
-    raise ValueError(
-        f"--root: recorded task {task!r} has no object to carry; use a sort or basketball dataset."
-    )
+    if "goal_opening" not in state:
+        raise ValueError(
+            f"--root: recorded task {task!r} has no object to carry; use a sort or basketball dataset."
+        )
+    return state["goal_opening"]
 
 
 def project(points: np.ndarray, cam_pos: np.ndarray, cam_mat: np.ndarray, fovy_deg: float) -> np.ndarray:

@@ -108,3 +108,17 @@ def test_ball_in_hoop_success_and_beside_no(env_for) -> None:
     hold = env.data.qpos[env._arm_qpos].astype(np.float32)
     terminated = [env.step(np.r_[hold, 0.0].astype(np.float32))[2] for _ in range(20)]
     assert terminated[-1] and env._task.is_success(env.data)
+
+
+@pytest.mark.parametrize("task", ["sort", "basketball"])
+def test_goal_opening_centre_leads_into_the_success_volume(env_for, task: str) -> None:
+    """A small object just below the goal opening's centre succeeds; one just outside its points does not."""
+    env = env_for(task, seed=3)
+    opening = env.privileged_state()["goal_opening"]
+    assert opening.shape == (5, 3)
+    body = "ball" if task == "basketball" else f"block_{env._task.target_block}"
+    centre, edge = opening[0], opening[1]
+    for pos, inside in ((centre, True), (centre + 1.2 * (edge - centre), False)):
+        env._task.set_free_pose(env.data, body, pos - [0, 0, 0.02], np.array([1.0, 0, 0, 0]))
+        mujoco.mj_forward(env.model, env.data)
+        assert env._task.is_success(env.data) is inside

@@ -65,6 +65,12 @@ class BasketballTask(Task):
         local = rim.xmat.reshape(3, 3).T @ (data.body("ball").xpos - rim.xpos)
         return bool(np.hypot(local[0], local[1]) < RIM_RADIUS + NEAR_HOOP and local[2] > -BELOW_RIM)
 
+    def goal_opening(self, data: mujoco.MjData) -> np.ndarray:
+        """(5, 3), world frame: the rim's centre, then four points on the rim circle (rim x, -x, y, -y)."""
+        rim = data.body("hoop_rim")
+        local = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]]) * RIM_RADIUS
+        return rim.xpos + local @ rim.xmat.reshape(3, 3).T
+
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         rim = data.body("hoop_rim")
         return {
@@ -73,4 +79,5 @@ class BasketballTask(Task):
             "hoop_rim_pos": rim.xpos.copy(),
             "hoop_rim_quat": wxyz_to_xyzw(rim.xquat),
             "hoop_rim_radius": np.array([RIM_RADIUS]),
+            "goal_opening": self.goal_opening(data),
         }

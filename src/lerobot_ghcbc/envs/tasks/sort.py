@@ -141,6 +141,12 @@ class SortTask(Task):
             abs(local[0]) < BOX_LENGTH / 2 + MISS_MARGIN and abs(local[1]) < BOX_WIDTH / 2 + MISS_MARGIN
         )
 
+    def goal_opening(self, data: mujoco.MjData) -> np.ndarray:
+        """(5, 3), world frame: the target box's rim centre, then its four rim corners."""
+        box = data.body(f"box_{self.target_box}")
+        corners = np.array([[0, 0], [1, 1], [1, -1], [-1, 1], [-1, -1]]) * [BOX_LENGTH / 2, BOX_WIDTH / 2]
+        return box.xpos + np.c_[corners, np.full(5, BOX_HEIGHT)] @ box.xmat.reshape(3, 3).T
+
     def privileged_state(self, data: mujoco.MjData) -> dict[str, np.ndarray]:
         block = data.body(f"block_{self.target_block}")
         box = data.body(f"box_{self.target_box}")
@@ -153,6 +159,7 @@ class SortTask(Task):
             # inner opening (length along box x, width along box y) and wall height
             "target_box_opening": np.array([BOX_LENGTH - 2 * BOX_WALL, BOX_WIDTH - 2 * BOX_WALL]),
             "target_box_height": np.array([BOX_HEIGHT]),
+            "goal_opening": self.goal_opening(data),
             "block_positions": np.stack([data.body(f"block_{i}").xpos.copy() for i in range(3)]),
             "target_block_index": np.array([self.target_block]),
         }
