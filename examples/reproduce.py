@@ -103,6 +103,7 @@ class Args:
     pretrained_weights: str
     carry_height: float | None
     episode_length: int | None
+    policy_flag: list[str]
     data_dir: Path
     runs_dir: Path
     results_dir: Path
@@ -237,6 +238,7 @@ def policy_flags(a: Args, pol: str) -> list[str]:
     else:
         flags = ["--policy.type=ghcbc", *as_cli_flags(ghcbc_preset)]
         flags += [f"--policy.{k}={v}" for k, v in ROWS[pol].items()]
+    flags += [f"--policy.{kv}" for kv in a.policy_flag]  # last, so they override the preset and row
     if a.pretrained_weights == "none":  # offline machines: no ImageNet download, for both policies
         flags = [f for f in flags if not f.startswith("--policy.pretrained_backbone_weights=")]
         flags.append("--policy.pretrained_backbone_weights=null")
@@ -768,6 +770,14 @@ def parse_args(argv: list[str] | None = None) -> Args:
         default=None,
         help="record: env step limit of the demos (default: the task's); evaluations follow the recording",
     )
+    p.add_argument(
+        "--policy-flag",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="train: add --policy.KEY=VALUE to each listed policy's training (ACT takes only its own "
+        "fields); an experiment, so it needs its own --runs-dir and --results-dir",
+    )
     absolute = lambda s: Path(s).resolve()  # noqa: E731  (rel() and summary.json need absolute paths)
     p.add_argument("--data-dir", type=absolute, default=REPO / "data")
     p.add_argument("--runs-dir", type=absolute, default=REPO / "outputs" / "reproduce")
@@ -801,6 +811,18 @@ def parse_args(argv: list[str] | None = None) -> Args:
             p.error(
                 f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}"
             )
+    for kv in ns.policy_flag:
+        if "=" not in kv or kv.startswith(("=", "-")):
+            p.error(
+                f"--policy-flag {kv!r}: expected KEY=VALUE, e.g. --policy-flag backbone_norm=frozen_batch_norm"
+            )
+    for flag, value, default in (
+        ("--runs-dir", ns.runs_dir, REPO / "outputs" / "reproduce"),
+        ("--results-dir", ns.results_dir, REPO / "results"),
+    ):
+        if ns.policy_flag and value == default:
+            # Default runs would resume with their saved config, and the headline results would mix.
+            p.error(f"--policy-flag {ns.policy_flag[0]!r} needs its own {flag} (not the default {default})")
     if ns.save_freq is None:
         ns.save_freq = max(1, ns.steps // 10)  # checkpoints at least every 10 % of the run
     elif ns.save_freq > max(1, ns.steps // 10):

@@ -341,6 +341,24 @@ def test_paper_preset_keeps_imagenet_weights_unless_told_none(
         assert c.count("--policy.pretrained_backbone_weights=") == 1 and "weights=null" in c
 
 
+def test_policy_flags_override_the_preset_in_their_own_directories(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    dirs = ["--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "results")]
+    base = ["train", "--tasks", "basketball", "--policies", "row1", "--dry-run", *FAST]
+    reproduce.main([*base, *dirs, "--policy-flag", "backbone_norm=frozen_batch_norm"])
+    (cmd,) = _commands(capsys)
+    assert cmd.index("--policy.backbone_norm=frozen_batch_norm") > cmd.index("--policy.latent=cvae")
+    assert f"--output_dir={tmp_path / 'runs'}/basketball/row1" in cmd
+    for argv, message in (
+        ([*base, "--policy-flag", "backbone_norm=frozen_batch_norm"], "needs its own --runs-dir"),
+        ([*base, *dirs, "--policy-flag", "backbone_norm"], "'backbone_norm': expected KEY=VALUE"),
+    ):
+        with pytest.raises(SystemExit):
+            reproduce.parse_args(argv)
+        assert message in capsys.readouterr().err
+
+
 def test_train_resumes_on_this_machines_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     _fake_run(tmp_path, "sort", "ghcbc", {500: 1}, 500)
     argv = ["train", "--tasks", "sort", "--policies", "ghcbc", "--steps", "5000", "--dry-run"]
