@@ -673,6 +673,12 @@ def stage_collect(a: Args) -> None:
     if not summary:
         print("[collect] nothing to collect yet")
         return
+    # One order, whichever runs are on this machine: tables and plots follow TASKS and POLICIES.
+    rank = lambda order, key: order.index(key) if key in order else len(order)  # noqa: E731
+    summary = {
+        task: dict(sorted(summary[task].items(), key=lambda kv: rank(POLICIES, kv[0])))
+        for task in sorted(summary, key=lambda t: rank(TASKS, t))
+    }
     if a.dry_run:  # show what would be written, leave results/ untouched
         print(markdown_table(summary))
         return

@@ -284,8 +284,10 @@ def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> No
     # A run gone from disk (another machine, outputs/ lost) keeps its entry and its eval copies.
     shutil.rmtree(runs / "sort" / "act")
     reproduce.main(["collect", *FAST, *paths])
-    kept = json.loads((results / "summary.json").read_text())["sort"]["act"]
+    kept_summary = json.loads((results / "summary.json").read_text())["sort"]
+    kept = kept_summary["act"]
     assert kept == {**again["sort"]["act"], "carried_over": True}
+    assert list(kept_summary) == ["ghcbc", "act", "row1", "row2"]  # the table's order, kept or not
     files = reproduce.files_of(kept)
     assert len(files) >= 5 and all((reproduce.REPO / f).exists() for f in files)
     # ... until it is forgotten on purpose.
