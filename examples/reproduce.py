@@ -561,6 +561,11 @@ def files_of(entry: dict[str, Any]) -> list[str]:
     return files + ([entry["video"]] if entry.get("video") else [])
 
 
+def rank(order: tuple[str, ...], key: str) -> int:
+    """Position of key in order; unknown keys sort last."""
+    return order.index(key) if key in order else len(order)
+
+
 def stage_collect(a: Args) -> None:
     """Summarise every evaluation; copy each eval_info.json (and the reported checkpoint's first
     episode video) into results/ so every committed number can be checked without the ignored
@@ -674,7 +679,6 @@ def stage_collect(a: Args) -> None:
         print("[collect] nothing to collect yet")
         return
     # One order, whichever runs are on this machine: tables and plots follow TASKS and POLICIES.
-    rank = lambda order, key: order.index(key) if key in order else len(order)  # noqa: E731
     summary = {
         task: dict(sorted(summary[task].items(), key=lambda kv: rank(POLICIES, kv[0])))
         for task in sorted(summary, key=lambda t: rank(TASKS, t))
