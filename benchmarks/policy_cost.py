@@ -24,7 +24,7 @@ from pathlib import Path
 import torch
 
 
-def _build(policy_type: str, overrides: dict, root: Path, repo_id: str):
+def build_policy(policy_type: str, overrides: dict, root: Path, repo_id: str):
     from lerobot.configs.policies import PreTrainedConfig
     from lerobot.datasets.factory import resolve_delta_timestamps
     from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
@@ -55,7 +55,7 @@ def measure_train(
     policy_type: str, overrides: dict, root: Path, repo_id: str, batch_size: int, steps: int
 ) -> dict:
     torch.manual_seed(0)
-    _, dataset, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
+    _, dataset, policy, pre, _ = build_policy(policy_type, overrides, root, repo_id)
     loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=0)
     it = iter(loader)
     batches = [pre(next(it)) for _ in range(steps)]
@@ -95,7 +95,7 @@ def _rollout(policy_type: str, overrides: dict, root: Path, repo_id: str, n_step
     from lerobot_ghcbc.datasets.video import best_video_backend
 
     torch.manual_seed(0)
-    cfg, _, policy, pre, _ = _build(policy_type, overrides, root, repo_id)
+    cfg, _, policy, pre, _ = build_policy(policy_type, overrides, root, repo_id)
     single = LeRobotDataset(repo_id, root=root, video_backend=best_video_backend())
     keys = list(cfg.input_features)
     observations = []

@@ -1,6 +1,6 @@
 """torch.profiler summary of one policy's `select_action` (or training step), top ops by CPU time.
 
-    python benchmarks/profile_policy.py --policy ghcbc --preset cpu_resnet18 --root DATA [--train]
+    python -m benchmarks.profile_policy --policy ghcbc --preset cpu_resnet18 --root DATA [--train]
 
 Uses the same construction as `policy_cost.py` (LeRobot's make_policy and preprocessor on a real
 recorded dataset), so the profile explains the figures in results/benchmarks.json.
@@ -10,14 +10,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import torch
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runnable from any directory
-from policy_cost import _build
 from torch.profiler import ProfilerActivity, profile, record_function
+
+from benchmarks.policy_cost import build_policy
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -40,7 +38,7 @@ def main(argv: list[str] | None = None) -> None:
     for item in a.set:
         key, _, value = item.partition("=")
         overrides[key] = json.loads(value)
-    cfg, dataset, policy, pre, _ = _build(a.policy, overrides, a.root, a.repo_id)
+    cfg, dataset, policy, pre, _ = build_policy(a.policy, overrides, a.root, a.repo_id)
     if a.train:
         loader = iter(torch.utils.data.DataLoader(dataset, batch_size=8, shuffle=True))
         batches = [pre(next(loader)) for _ in range(a.steps)]

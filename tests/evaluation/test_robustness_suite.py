@@ -15,7 +15,7 @@ from lerobot_ghcbc.evaluation.failures import failure_counts
 from lerobot_ghcbc.evaluation.robustness import CONDITIONS, applies, main
 
 SEED = 100000
-# Inference overrides reach lerobot-eval's policy config (examples/inference_variants.sh): chunks of 2
+# Inference overrides reach lerobot-eval's policy config (experiments/sweeps/inference_variants.sh): chunks of 2
 # are refused unless ensembling is switched off in the same call.
 EXTRA = ["--env.episode_length=4", "--policy.temporal_ensemble_coeff=null", "--policy.n_action_steps=2"]
 

@@ -17,7 +17,7 @@ from lerobot_ghcbc.quaternion import quat_yaw
 APPROACH_HEIGHT = 0.10  # m above the block centre before descending
 CARRY_HEIGHT = 0.20  # m, pinch height while carrying (block clear of box walls and other blocks)
 # A 0.20 m carry keeps the target box out of the 75-deg wrist view for about half the carry
-# (benchmarks/target_visibility.py); 0.40 m shows it within the first tenth. Higher carries make
+# (experiments/diagnostics/target_visibility.py); 0.40 m shows it within the first tenth. Higher carries make
 # the demos ~45 steps longer: record and evaluate them with a longer episode length.
 CARRY_HEIGHT_RANGE = (0.10, 0.60)  # m: above the box rims, below the arm's comfortable reach
 RELEASE_CLEARANCE = 0.02  # m between the block's bottom and the box rim at release

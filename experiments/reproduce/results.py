@@ -1,6 +1,6 @@
 """Turn `lerobot-eval` outputs into the paper-style results: JSON summary, Markdown tables, plots.
 
-Kept free of torch/mujoco so it runs anywhere; used by `examples/reproduce.py collect`.
+Kept free of torch/mujoco so it runs anywhere; used by `python -m experiments.reproduce collect`.
 
 Protocol (issue 12): every checkpoint is evaluated on validation seeds (100000..); the best one by
 validation and the final one are then evaluated on separate test seeds (200000..). Headline numbers
@@ -300,7 +300,7 @@ PAPER_SIM: dict[str, dict[str, float]] = {
     "push_button": {"act": 66, "ghcbc": 76},
     "basketball": {"act": 18, "ghcbc": 100},
 }
-# Table 2's columns for each policy/row name used by examples/reproduce.py.
+# Table 2's columns for each policy/row name used by experiments.reproduce.
 ROW_LAYOUT: dict[str, tuple[str, str, str]] = {
     "act": ("joint", "joint", "CVAE (LeRobot ACT)"),
     "row1": ("joint", "joint", "CVAE (plugin, GHCBC backbone)"),

@@ -1,21 +1,15 @@
-"""The results pipeline of examples/reproduce.py: validation/test protocol, summary schema, tables,
+"""The results pipeline of `python -m experiments.reproduce`: validation/test protocol, summary schema, tables,
 plots, training hours, and the commands each stage issues (dry runs on fabricated run trees)."""
 
 from __future__ import annotations
 
 import json
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
-
-# examples/ is on the test path (pyproject: [tool.pytest.ini_options] pythonpath), as it is on
-# sys.path when the scripts run as `python examples/reproduce.py`; inserted here too so the tests
-# also run from a checkout or runner without that setting.
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
-import reproduce
-from results_tools import (
+from experiments.reproduce import cli, collect, common, evaluate
+from experiments.reproduce.results import (
     EvalPoint,
     is_plateau,
     markdown_table,
@@ -222,7 +216,7 @@ def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> No
     stale = results / "eval" / "basketball" / "act" / "003000.json"  # from a run no longer on disk
     stale.parent.mkdir(parents=True)
     stale.write_text("{}")
-    reproduce.main(["collect", "--tasks", "sort", *FAST, *paths])
+    cli.main(["collect", "--tasks", "sort", *FAST, *paths])
 
     summary = json.loads((results / "summary.json").read_text())
     g, a, r1 = summary["sort"]["ghcbc"], summary["sort"]["act"], summary["sort"]["row1"]
@@ -278,22 +272,22 @@ def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> No
     assert (results / "videos" / "sort_ghcbc_test_step1000.mp4").read_bytes() == b"not really an mp4"
     assert not stale.exists() and (results / "blind_floor.json").exists()
     # Collecting with a narrower --tasks/--policies must not drop results already on disk.
-    reproduce.main(["collect", "--tasks", "push_button", "--policies", "act", *FAST, *paths])
+    cli.main(["collect", "--tasks", "push_button", "--policies", "act", *FAST, *paths])
     again = json.loads((results / "summary.json").read_text())
     assert set(again["sort"]) == {"ghcbc", "act", "row1", "row2"}
     # A run gone from disk (another machine, outputs/ lost) keeps its entry and its eval copies.
     shutil.rmtree(runs / "sort" / "act")
-    reproduce.main(["collect", *FAST, *paths])
+    cli.main(["collect", *FAST, *paths])
     kept_summary = json.loads((results / "summary.json").read_text())["sort"]
     kept = kept_summary["act"]
     assert kept == {**again["sort"]["act"], "carried_over": True}
     assert list(kept_summary) == ["ghcbc", "act", "row1", "row2"]  # the table's order, kept or not
-    files = reproduce.files_of(kept)
-    assert len(files) >= 5 and all((reproduce.REPO / f).exists() for f in files)
+    files = collect.files_of(kept)
+    assert len(files) >= 5 and all((common.REPO / f).exists() for f in files)
     # ... until it is forgotten on purpose.
-    reproduce.main(["collect", "--forget", "sort/act", *FAST, *paths])
+    cli.main(["collect", "--forget", "sort/act", *FAST, *paths])
     assert "act" not in json.loads((results / "summary.json").read_text())["sort"]
-    assert not any((reproduce.REPO / f).exists() for f in files)
+    assert not any((common.REPO / f).exists() for f in files)
 
 
 def test_tables_read_old_summary_entries_as_not_available() -> None:
@@ -314,9 +308,9 @@ def _commands(capsys: pytest.CaptureFixture) -> list[str]:
 def test_train_dry_run_uses_equal_budgets_devices_and_the_matching_datasets(
     tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(reproduce, "GHCBC_PRESET", "tiny")  # the lead switches presets here
+    monkeypatch.setattr(common, "GHCBC_PRESET", "tiny")  # the lead switches presets here
     argv = ["train", "--tasks", "basketball", "--steps", "700", "--batch-size", "4", "--dry-run"]
-    reproduce.main([*argv, "--device", "cuda", "--video-backend", "torchcodec", "--runs-dir", str(tmp_path)])
+    cli.main([*argv, "--device", "cuda", "--video-backend", "torchcodec", "--runs-dir", str(tmp_path)])
     cmds = _commands(capsys)
     assert len(cmds) == 3  # ghcbc, act, row1 on every task; ablation rows are sorting-only
     ghcbc, act, row1 = cmds
@@ -335,10 +329,10 @@ def test_paper_preset_keeps_imagenet_weights_unless_told_none(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     base = ["train", "--tasks", "sort", "--policies", "ghcbc", "act", "--preset", "paper", "--dry-run", *FAST]
-    reproduce.main([*base, "--runs-dir", str(tmp_path)])
+    cli.main([*base, "--runs-dir", str(tmp_path)])
     ghcbc, _act = _commands(capsys)
     assert "pretrained_backbone_weights" not in ghcbc  # GHCBCConfig's paper default: "DEFAULT"
-    reproduce.main([*base, "--pretrained-weights", "none", "--runs-dir", str(tmp_path)])
+    cli.main([*base, "--pretrained-weights", "none", "--runs-dir", str(tmp_path)])
     for c in _commands(capsys):
         assert c.count("--policy.pretrained_backbone_weights=") == 1 and "weights=null" in c
 
@@ -348,7 +342,7 @@ def test_policy_flags_override_the_preset_in_their_own_directories(
 ) -> None:
     dirs = ["--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "results")]
     base = ["train", "--tasks", "basketball", "--policies", "row1", "--dry-run", *FAST]
-    reproduce.main([*base, *dirs, "--policy-flag", "backbone_norm=frozen_batch_norm"])
+    cli.main([*base, *dirs, "--policy-flag", "backbone_norm=frozen_batch_norm"])
     (cmd,) = _commands(capsys)
     assert cmd.index("--policy.backbone_norm=frozen_batch_norm") > cmd.index("--policy.latent=cvae")
     assert f"--output_dir={tmp_path / 'runs'}/basketball/row1" in cmd
@@ -357,14 +351,31 @@ def test_policy_flags_override_the_preset_in_their_own_directories(
         ([*base, *dirs, "--policy-flag", "backbone_norm"], "'backbone_norm': expected KEY=VALUE"),
     ):
         with pytest.raises(SystemExit):
-            reproduce.parse_args(argv)
+            cli.parse_args(argv)
+        assert message in capsys.readouterr().err
+
+
+def test_train_flags_end_the_command_in_their_own_directories(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    dirs = ["--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "results")]
+    base = ["train", "--tasks", "basketball", "--policies", "ghcbc", "act", "--dry-run", *FAST]
+    cli.main([*base, *dirs, "--train-flag", "dataset.image_transforms.enable=true"])
+    for cmd in _commands(capsys):  # every policy gets it, after LeRobot's own flags (last one wins)
+        assert cmd.endswith("--dataset.image_transforms.enable=true")
+    for argv, message in (
+        ([*base, "--train-flag", "seed=7"], "--train-flag 'seed=7' needs its own --runs-dir"),
+        ([*base, *dirs, "--train-flag", "seed"], "'seed': expected KEY=VALUE"),
+    ):
+        with pytest.raises(SystemExit):
+            cli.parse_args(argv)
         assert message in capsys.readouterr().err
 
 
 def test_train_resumes_on_this_machines_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     _fake_run(tmp_path, "sort", "ghcbc", {500: 1}, 500)
     argv = ["train", "--tasks", "sort", "--policies", "ghcbc", "--steps", "5000", "--dry-run"]
-    reproduce.main([*argv, "--device", "mps", "--video-backend", "pyav", "--runs-dir", str(tmp_path)])
+    cli.main([*argv, "--device", "mps", "--video-backend", "pyav", "--runs-dir", str(tmp_path)])
     (cmd,) = _commands(capsys)
     assert "--resume=true" in cmd and "checkpoints/last/pretrained_model/train_config.json" in cmd
     assert "--steps=5000 --save_freq=500 --policy.device=mps --dataset.video_backend=pyav" in cmd
@@ -376,7 +387,7 @@ def test_defaults_pick_the_best_device_and_decoder(monkeypatch: pytest.MonkeyPat
 
     monkeypatch.setattr(device, "best_device", lambda: "cuda")
     monkeypatch.setattr(video, "best_video_backend", lambda: "torchcodec")
-    a = reproduce.parse_args(["train", "--steps", "95"])
+    a = cli.parse_args(["train", "--steps", "95"])
     assert (a.device, a.video_backend, a.save_freq, a.val_episodes, a.test_episodes) == (
         "cuda",
         "torchcodec",
@@ -391,7 +402,7 @@ def test_defaults_pick_the_best_device_and_decoder(monkeypatch: pytest.MonkeyPat
 )
 def test_bad_budgets_are_refused_by_name(flag: str, capsys: pytest.CaptureFixture) -> None:
     with pytest.raises(SystemExit):
-        reproduce.parse_args(["train", flag, "0", *FAST])
+        cli.parse_args(["train", flag, "0", *FAST])
     assert f"{flag} must be > 0, got 0" in capsys.readouterr().err
 
 
@@ -414,14 +425,14 @@ def test_evaluate_validates_every_checkpoint_and_skips_finished_ones(
         *FAST,
     ]
 
-    reproduce.main(base)
+    cli.main(base)
     cmds = _commands(capsys)
     assert [("000500" in c, "001000" in c) for c in cmds] == [(True, False), (False, True)]  # 1500 is done
     assert all(
         "--env.action_space=joint" in c and "--seed=100000" in c and "--eval.n_episodes=20" in c for c in cmds
     )
 
-    reproduce.main([*base, "--eval-steps", "1000", "--val-episodes", "30"])
+    cli.main([*base, "--eval-steps", "1000", "--val-episodes", "30"])
     (cmd,) = _commands(capsys)
     assert "checkpoints/001000/pretrained_model" in cmd and "--eval.n_episodes=30" in cmd
 
@@ -436,7 +447,7 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
         tmp_path / "sort" / "act" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     ).write_text(json.dumps({"steps": 3000}))  # act is still training
     base = ["test", "--tasks", "sort", "--runs-dir", str(tmp_path), "--dry-run", *FAST]
-    reproduce.main(base)
+    cli.main(base)
     out = capsys.readouterr().out
     cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
     # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; the final checkpoint's (2000)
@@ -455,7 +466,7 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     assert "--env.action_space=joint" in cmds[-1] and "sort/act: training not finished" in out.replace(
         str(tmp_path), ""
     )
-    reproduce.main([*base, "--policies", "act", "--test-unfinished"])
+    cli.main([*base, "--policies", "act", "--test-unfinished"])
     (cmd,) = _commands(capsys)
     assert "/sort/act/test/000500.partial" in cmd
 
@@ -463,12 +474,12 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
 def test_blind_floor_stage_runs_the_packaged_command_once_per_task(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
-    if not reproduce.blind_floor_available():
+    if not evaluate.blind_floor_available():
         pytest.skip("lerobot_ghcbc.evaluation.blind_floor is not in this checkout")
     results = tmp_path / "results"
     results.mkdir()
     (results / "blind_floor.json").write_text(json.dumps({"sort": {"seed": 200000, "n_episodes": 100}}))
-    reproduce.main(
+    cli.main(
         ["blind-floor", "--results-dir", str(results), "--data-dir", str(tmp_path), "--dry-run", *FAST]
     )
     cmds = _commands(capsys)
@@ -479,7 +490,7 @@ def test_blind_floor_stage_runs_the_packaged_command_once_per_task(
 
 
 def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
-    reproduce.main(
+    cli.main(
         ["collect", *FAST, "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")]
     )
     assert not (tmp_path / "res").exists()
@@ -504,12 +515,12 @@ def test_evaluations_run_the_episode_length_the_demos_were_recorded_with(
             if stage == "evaluate":
                 shutil.rmtree(run / "eval" / "000500")
         argv = [stage, "--tasks", "sort", "push_button", "--policies", "act", "--runs-dir", str(runs)]
-        reproduce.main([*argv, "--data-dir", str(data), "--dry-run", *FAST])
+        cli.main([*argv, "--data-dir", str(data), "--dry-run", *FAST])
         sort, push = _commands(capsys)
         assert "--env.task=sort" in sort and "--env.episode_length=240" in sort
         assert "--env.task=push_button" in push and "episode_length" not in push  # the task's default
     argv = ["blind-floor", "--tasks", "sort", "--data-dir", str(data), "--results-dir", str(tmp_path)]
-    reproduce.main([*argv, "--dry-run", *FAST])
+    cli.main([*argv, "--dry-run", *FAST])
     (floor,) = _commands(capsys)
     assert "--episode-length=240" in floor
 
@@ -518,7 +529,7 @@ def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     base = ["record", "--data-dir", str(tmp_path), "--dry-run", *FAST]
-    reproduce.main(
+    cli.main(
         [*base, "--tasks", "sort", "push_button", "--carry-height", "0.4", "--episode-length", "240"]
     )
     cmds = _commands(capsys)
@@ -530,6 +541,6 @@ def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
     with pytest.raises(
         SystemExit, match=r"--carry-height 0.4: .*sort_ee_pose was recorded with 0.2; pass another --data-dir"
     ):
-        reproduce.main([*base, "--tasks", "sort", "--carry-height", "0.4"])
-    reproduce.main([*base, "--tasks", "sort"])  # no option asked: the recorded world is reused
+        cli.main([*base, "--tasks", "sort", "--carry-height", "0.4"])
+    cli.main([*base, "--tasks", "sort"])  # no option asked: the recorded world is reused
     assert "sort_ee_pose exists, skipping" in capsys.readouterr().out

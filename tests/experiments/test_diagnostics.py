@@ -1,18 +1,12 @@
-"""Benchmark helpers: the sort box-visibility projection agrees with MuJoCo's rendering; the
+"""The lab's diagnostics (experiments/diagnostics): the sort box-visibility projection agrees with MuJoCo's rendering; the
 action-lead check finds demo rests and still video stretches."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
+from experiments.diagnostics import action_lead, gripper_trace
+from experiments.diagnostics import target_visibility as visibility
 
 from lerobot_ghcbc.constants import WRIST_CAMERA
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
-
-_PATH = Path(__file__).parents[1] / "benchmarks" / "target_visibility.py"
-_spec = importlib.util.spec_from_file_location("target_visibility", _PATH)
-visibility = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(visibility)
 
 
 def _dominant(pixel: np.ndarray, channel: int) -> bool:
@@ -56,12 +50,6 @@ def test_points_behind_or_beside_the_camera_are_out_of_view():
     assert visibility.in_view(points, pos, mat, 75.0).tolist() == [True, False, False, False]
 
 
-_LEAD_PATH = Path(__file__).parents[1] / "benchmarks" / "action_lead.py"
-_lead_spec = importlib.util.spec_from_file_location("action_lead", _LEAD_PATH)
-action_lead = importlib.util.module_from_spec(_lead_spec)
-_lead_spec.loader.exec_module(action_lead)
-
-
 def test_rest_runs_skip_turnarounds_shorter_than_min_run():
     lead = np.array([0.2, 2.0, 6.0, 60.0, 6.0, 1.0, 1.0, 1.0, 1.0, 5.0, 0.0, 0.0])
     assert action_lead.rest_runs(lead, rest_mm=3.0, min_run=3) == [(5, 9)]
@@ -80,12 +68,6 @@ def test_motion_finds_the_still_start_and_when_the_scene_moves():
     assert stalled["never_leaves_start"] and stalled["still_share"] == 1.0
     too_short = action_lead.motion(np.zeros((5, 8, 8), dtype=np.uint8), stride=5, still=0.05)
     assert too_short["still_share"] is None and not too_short["never_leaves_start"]
-
-
-_TRACE_PATH = Path(__file__).parents[1] / "benchmarks" / "gripper_trace.py"
-_trace_spec = importlib.util.spec_from_file_location("gripper_trace", _TRACE_PATH)
-gripper_trace = importlib.util.module_from_spec(_trace_spec)
-_trace_spec.loader.exec_module(gripper_trace)
 
 
 def test_open_offset_is_the_first_step_below_the_open_threshold():

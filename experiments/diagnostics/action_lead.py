@@ -1,6 +1,6 @@
 """Where the demos rest, and whether an evaluated policy stops there.
 
-    python benchmarks/action_lead.py --root data/basketball_ee_pose --videos \\
+    python -m experiments.diagnostics.action_lead --root data/basketball_ee_pose --videos \\
         outputs/inference_variants/basketball/newest_every_step/basketball/default/videos \\
         outputs/inference_variants/basketball/ensemble_m0.01/basketball/default/videos
 

@@ -1,6 +1,6 @@
 """Is the history used? Per-dimension KL of GHCBC's HC latent to its prior, per checkpoint.
 
-    python benchmarks/latent_usage.py --run outputs/recipe/A_small_cnn --root data/push_button_ee_pose
+    python -m experiments.diagnostics.latent_usage --run outputs/recipe/A_small_cnn --root data/push_button_ee_pose
 
 For every checkpoint of a lerobot-train run, the posterior N(mu, sigma) of the HCBC encoder is
 computed on the same fixed dataset samples (with their real history windows), and the batch-mean

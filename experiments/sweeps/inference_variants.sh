@@ -6,9 +6,9 @@
 # lerobot-ghcbc-robustness (default scene only), so every row has success, failure categories and the
 # timeouts that held the object over its goal. Pick a setting here; score it on test seeds after.
 #   CKPT=outputs/reproduce/sort/ghcbc/checkpoints/012000/pretrained_model TASK=sort N=20 \
-#     bash examples/inference_variants.sh   # README "Inference settings": basketball, step 13500
+#     bash experiments/sweeps/inference_variants.sh   # README "Inference settings": basketball, step 13500
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 CKPT="${CKPT:-outputs/reproduce/sort/ghcbc/checkpoints/012000/pretrained_model}"
 TASK="${TASK:-sort}"
 N="${N:-20}"

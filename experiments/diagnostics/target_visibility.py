@@ -1,7 +1,7 @@
 """Does the wrist camera see where the grasped object must go, once the demos have grasped it?
 
-    python benchmarks/target_visibility.py --root data/sort_ee_pose
-    python benchmarks/target_visibility.py --root data/basketball_ee_pose
+    python -m experiments.diagnostics.target_visibility --root data/sort_ee_pose
+    python -m experiments.diagnostics.target_visibility --root data/basketball_ee_pose
 
 The grasp is a gripper toggle, which empties GHCBC's history (paper, Sec. III), so after it the
 policy knows where the goal is (sort: the target box; basketball: the hoop) only if the current

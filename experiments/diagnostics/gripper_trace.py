@@ -1,6 +1,6 @@
 """What does a policy command at the goal? Per-step gripper trace of evaluated basketball/sort episodes.
 
-    python benchmarks/gripper_trace.py --policy outputs/reproduce/basketball/ghcbc/checkpoints/013500/pretrained_model \
+    python -m experiments.diagnostics.gripper_trace --policy outputs/reproduce/basketball/ghcbc/checkpoints/013500/pretrained_model \
         --task basketball --seed 100020 --episodes 40
 
 Runs the checkpoint through LeRobot's own ``lerobot_eval.rollout`` (one env, the same processors as

@@ -1,12 +1,12 @@
 """Find the CPU recipe by measurement: learning per CPU-minute on push_button (the cheap task).
 
-    python benchmarks/recipe_sweep.py                 # every variant not measured yet
-    python benchmarks/recipe_sweep.py --only A B      # chosen variants
-    python benchmarks/recipe_sweep.py --time          # each variant's speed alone (100 steps), then collect
-    python benchmarks/recipe_sweep.py --collect       # results/recipe.json + plot from what is on disk
+    python -m experiments.sweeps.recipe_sweep                 # every variant not measured yet
+    python -m experiments.sweeps.recipe_sweep --only A B      # chosen variants
+    python -m experiments.sweeps.recipe_sweep --time          # each variant's speed alone (100 steps), then collect
+    python -m experiments.sweeps.recipe_sweep --collect       # results/recipe.json + plot from what is on disk
 
 Each variant trains with `lerobot-train` on the recorded push_button demos (`python
-examples/reproduce.py record --tasks push_button`), saves 4 checkpoints, and each checkpoint is
+python -m experiments.reproduce record --tasks push_button`), saves 4 checkpoints, and each checkpoint is
 scored by `lerobot-eval` on 20 validation episodes (seeds 100000..). Training speed is LeRobot's
 own per-step timing (update + data seconds, averaged over the logged windows, so start-up and
 checkpoint writes are excluded), measured by `--time` in a short run of each variant with nothing
@@ -28,12 +28,11 @@ import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "examples"))
-from results_tools import wilson_interval, write_atomic  # noqa: E402
+from experiments.reproduce.results import wilson_interval, write_atomic
+from lerobot_ghcbc.datasets.video import best_video_backend
+from lerobot_ghcbc.presets import PRESETS
 
-from lerobot_ghcbc.datasets.video import best_video_backend  # noqa: E402
-from lerobot_ghcbc.presets import PRESETS  # noqa: E402
+REPO = Path(__file__).resolve().parents[2]
 
 RUNS = REPO / "outputs" / "recipe"
 DATA = REPO / "data"

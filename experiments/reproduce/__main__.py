@@ -1,0 +1,5 @@
+"""`python -m experiments.reproduce STAGE ...`"""
+
+from experiments.reproduce.cli import main
+
+main()

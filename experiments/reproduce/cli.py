@@ -1,0 +1,197 @@
+"""The command line of `python -m experiments.reproduce`: parse, check, run the stages in order."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from experiments.reproduce import __doc__ as DOC
+from experiments.reproduce.collect import stage_collect
+from experiments.reproduce.common import (
+    ACT_PAPER_PRESET,
+    ACT_PRESET,
+    GHCBC_PAPER_PRESET,
+    GHCBC_PRESET,
+    POLICIES,
+    REPO,
+    STAGES,
+    TASKS,
+    TEST_SEED,
+    VAL_SEED,
+    Args,
+)
+from experiments.reproduce.evaluate import stage_blind_floor, stage_evaluate, stage_test
+from experiments.reproduce.record import stage_record
+from experiments.reproduce.results import HEADLINE
+from experiments.reproduce.train import stage_train
+
+
+def parse_args(argv: list[str] | None = None) -> Args:
+    p = argparse.ArgumentParser(
+        prog="python -m experiments.reproduce", description=DOC, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("stage", choices=[*STAGES, "all"])
+    p.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)
+    p.add_argument("--policies", nargs="+", default=list(HEADLINE), choices=POLICIES)
+    p.add_argument("--num-episodes", type=int, default=50, help="demos per task (paper: 50)")
+    p.add_argument("--steps", type=int, default=6000, help="training steps, identical for every policy")
+    p.add_argument("--batch-size", type=int, default=8, help="identical for every policy (paper code: 8)")
+    p.add_argument(
+        "--save-freq",
+        type=int,
+        default=None,
+        help="checkpoint (and validation) schedule; default steps // 10",
+    )
+    p.add_argument(
+        "--val-episodes",
+        "--eval-episodes",
+        dest="val_episodes",
+        type=int,
+        default=20,
+        help=f"validation episodes per checkpoint, seeds {VAL_SEED}..",
+    )
+    p.add_argument(
+        "--test-episodes",
+        type=int,
+        default=100,
+        help=f"test episodes per reported checkpoint, seeds {TEST_SEED}..",
+    )
+    p.add_argument("--eval-batch-size", type=int, default=2)
+    p.add_argument(
+        "--eval-steps",
+        type=int,
+        nargs="+",
+        default=None,
+        help="validate only the checkpoints saved at these steps (default: every saved checkpoint)",
+    )
+    p.add_argument(
+        "--test-unfinished",
+        action="store_true",
+        help="test runs whose training has not reached its --steps yet (interim numbers)",
+    )
+    p.add_argument("--num-workers", type=int, default=1)
+    p.add_argument(
+        "--device", default=None, help="torch device for training and evaluation (default: cuda > mps > cpu)"
+    )
+    p.add_argument(
+        "--video-backend", default=None, help="dataset decoder (default: torchcodec if it works, else pyav)"
+    )
+    p.add_argument(
+        "--preset",
+        choices=["cpu", "paper"],
+        default="cpu",
+        help=f"cpu: {GHCBC_PRESET} / {ACT_PRESET} presets (2-core machine); "
+        f"paper: {GHCBC_PAPER_PRESET} / {ACT_PAPER_PRESET} (Table 3)",
+    )
+    p.add_argument(
+        "--pretrained-weights",
+        choices=["default", "none"],
+        default="default",
+        help="none: train both backbones from scratch (--policy.pretrained_backbone_weights=null; offline machines)",
+    )
+    p.add_argument(
+        "--carry-height",
+        type=float,
+        default=None,
+        help="record: the sort expert's carry height, m (default 0.20; see experiments/diagnostics/target_visibility.py)",
+    )
+    p.add_argument(
+        "--episode-length",
+        type=int,
+        default=None,
+        help="record: env step limit of the demos (default: the task's); evaluations follow the recording",
+    )
+    p.add_argument(
+        "--policy-flag",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="train: add --policy.KEY=VALUE to each listed policy's training (ACT takes only its own "
+        "fields); an experiment, so it needs its own --runs-dir and --results-dir",
+    )
+    p.add_argument(
+        "--train-flag",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="train: add --KEY=VALUE to every lerobot-train command (e.g. "
+        "dataset.image_transforms.enable=true); an experiment, so it needs its own --runs-dir and --results-dir",
+    )
+    absolute = lambda s: Path(s).resolve()  # noqa: E731  (rel() and summary.json need absolute paths)
+    p.add_argument("--data-dir", type=absolute, default=REPO / "data")
+    p.add_argument("--runs-dir", type=absolute, default=REPO / "outputs" / "reproduce")
+    p.add_argument("--results-dir", type=absolute, default=REPO / "results")
+    p.add_argument(
+        "--forget",
+        nargs="+",
+        default=[],
+        metavar="TASK/POLICY",
+        help="collect: drop these entries of summary.json whose runs are gone (e.g. sort/act)",
+    )
+    p.add_argument("--dry-run", action="store_true")
+    ns = p.parse_args(argv)
+    flags = {"val_episodes": "--val-episodes"}
+    for name in (
+        "num_episodes",
+        "steps",
+        "batch_size",
+        "save_freq",
+        "val_episodes",
+        "test_episodes",
+        "eval_batch_size",
+        "episode_length",
+    ):
+        value = getattr(ns, name)
+        if value is not None and value <= 0:
+            p.error(f"{flags.get(name, '--' + name.replace('_', '-'))} must be > 0, got {value}")
+    for item in ns.forget:
+        task, _, pol = item.partition("/")
+        if task not in TASKS or pol not in POLICIES:
+            p.error(
+                f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}"
+            )
+    for option, kvs, example in (
+        ("--policy-flag", ns.policy_flag, "backbone_norm=frozen_batch_norm"),
+        ("--train-flag", ns.train_flag, "dataset.image_transforms.enable=true"),
+    ):
+        for kv in kvs:
+            if "=" not in kv or kv.startswith(("=", "-")):
+                p.error(f"{option} {kv!r}: expected KEY=VALUE, e.g. {option} {example}")
+    experiment = [*(f"--policy-flag {kv!r}" for kv in ns.policy_flag), *(f"--train-flag {kv!r}" for kv in ns.train_flag)]
+    for flag, value, default in (
+        ("--runs-dir", ns.runs_dir, REPO / "outputs" / "reproduce"),
+        ("--results-dir", ns.results_dir, REPO / "results"),
+    ):
+        if experiment and value == default:
+            # Default runs would resume with their saved config, and the headline results would mix.
+            p.error(f"{experiment[0]} needs its own {flag} (not the default {default})")
+    if ns.save_freq is None:
+        ns.save_freq = max(1, ns.steps // 10)  # checkpoints at least every 10 % of the run
+    elif ns.save_freq > max(1, ns.steps // 10):
+        print(
+            f"[reproduce] --save-freq {ns.save_freq} checkpoints less often than every 10 % of {ns.steps} steps"
+        )
+    if ns.device is None:
+        from lerobot_ghcbc.device import best_device
+
+        ns.device = best_device()
+    if ns.video_backend is None:
+        from lerobot_ghcbc.datasets.video import best_video_backend
+
+        ns.video_backend = best_video_backend()
+    return Args(**vars(ns))
+
+
+def main(argv: list[str] | None = None) -> None:
+    a = parse_args(argv)
+    stages = {
+        "record": stage_record,
+        "train": stage_train,
+        "evaluate": stage_evaluate,
+        "test": stage_test,
+        "blind-floor": stage_blind_floor,
+        "collect": stage_collect,
+    }
+    for s in STAGES if a.stage == "all" else [a.stage]:
+        stages[s](a)
+

@@ -1,0 +1,183 @@
+"""What every stage of the reproduction shares: seeds, policies and rows, the run tree's layout, and
+how a command runs (with the env a headless, offline machine needs)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+from experiments.reproduce.results import HEADLINE
+
+REPO = Path(__file__).resolve().parents[2]
+TASKS = ("sort", "push_button", "basketball")
+DEMO_SEED = 0
+# Seeds never overlap: demos 0..(a few hundred), validation (checkpoint selection) 100000..,
+# test (the reported numbers) 200000..
+VAL_SEED = 100_000
+TEST_SEED = 200_000
+EVAL_SEED = VAL_SEED  # the name older scripts import
+
+# Preset names (lerobot_ghcbc.presets) per --preset; module-level so a recipe sweep can switch them.
+GHCBC_PRESET = "cpu"
+ACT_PRESET = "act_cpu"
+GHCBC_PAPER_PRESET = "paper"
+ACT_PAPER_PRESET = "act_paper"
+
+# Paper Table 2, as GHCBC ablations (`--policy.*` flags); `ghcbc` is row 7, the full method. Row 1
+# is ACT: LeRobot's own (`act`) and `row1`, which holds the backbone and normalisation equal to
+# GHCBC's (LeRobot's ACT cannot train a from-scratch-trainable normalisation).
+ROWS: dict[str, dict[str, str]] = {
+    "row1": {"pose_input": "joint", "latent": "cvae", "ee_pose_key": "null"},
+    "row2": {"pose_input": "joint", "latent": "cvae"},
+    "row3": {"pose_input": "joint+ee", "latent": "cvae"},
+    "row4": {"pose_input": "gcbc", "latent": "cvae"},
+    "row5": {"pose_input": "gcbc", "latent": "none"},
+    "row6": {"pose_input": "gcbc", "latent": "hcbc_actions"},
+    "ghcbc": {"pose_input": "gcbc", "latent": "hcbc_actions_images"},
+}
+POLICIES = ("ghcbc", "act", *[r for r in ROWS if r != "ghcbc"])
+JOINT_POLICIES = ("act", "row1")  # trained on the joint dataset, evaluated with joint actions
+LATENT_PRIOR_POLICIES = ("ghcbc",)  # also tested with z = 0 (is the HC history used? issue 13)
+STAGES = ("record", "train", "evaluate", "test", "blind-floor", "collect")
+
+
+@dataclasses.dataclass
+class Args:
+    stage: str
+    tasks: list[str]
+    policies: list[str]
+    num_episodes: int
+    steps: int
+    batch_size: int
+    save_freq: int
+    val_episodes: int
+    test_episodes: int
+    eval_batch_size: int
+    eval_steps: list[int] | None
+    test_unfinished: bool
+    num_workers: int
+    device: str
+    video_backend: str
+    preset: str
+    pretrained_weights: str
+    carry_height: float | None
+    episode_length: int | None
+    policy_flag: list[str]
+    train_flag: list[str]
+    data_dir: Path
+    runs_dir: Path
+    results_dir: Path
+    forget: list[str]
+    dry_run: bool
+
+
+def run(cmd: list[str], dry_run: bool, log: Path | None = None) -> None:
+    print("+", shlex.join(cmd), flush=True)
+    if dry_run:
+        return
+    env = {
+        **os.environ,
+        "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+        "HF_HUB_OFFLINE": "1",
+        "WANDB_MODE": "disabled",
+        # One bar per long job: tqdm hides bars that end within 30 s (lerobot-eval's per-rollout ones).
+        "TQDM_DELAY": os.environ.get("TQDM_DELAY", "30"),
+    }
+    if log is None:
+        subprocess.run(cmd, check=True, env=env)
+        return
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a") as f:
+        subprocess.run(cmd, check=True, env=env, stdout=f, stderr=subprocess.STDOUT)
+
+
+def portable(cmd: list[str]) -> str:
+    """A command as a user would type it in the repo root: bare entry points, repo-relative paths."""
+    prefix = f"{REPO}/"
+    return shlex.join([Path(cmd[0]).name, *(c.replace(prefix, "") for c in cmd[1:])])
+
+
+def bin_(name: str) -> str:
+    exe = Path(sys.executable).with_name(name)
+    return str(exe) if exe.exists() else name
+
+
+def rel(path: Path) -> str:
+    return str(path.relative_to(REPO, walk_up=True))
+
+
+def space_of(pol: str) -> str:
+    return "joint" if pol in JOINT_POLICIES else "ee_pose"
+
+
+def dataset_root(a: Args, task: str, space: str) -> Path:
+    return a.data_dir / f"{task}_{space}"
+
+
+def presets_for(preset: str) -> tuple[str, str]:
+    """(GHCBC preset, ACT preset) of --preset."""
+    return (GHCBC_PRESET, ACT_PRESET) if preset == "cpu" else (GHCBC_PAPER_PRESET, ACT_PAPER_PRESET)
+
+
+def pairs(a: Args) -> list[tuple[str, str]]:
+    """(task, policy) pairs: ghcbc, act and row1 on every task, ablation rows 2-6 on sorting only."""
+    return [
+        (task, pol)
+        for task in a.tasks
+        for pol in a.policies
+        if pol in HEADLINE or pol not in ROWS or task == "sort"
+    ]
+
+
+def run_dir_of(a: Args, task: str, pol: str) -> Path:
+    return a.runs_dir / task / pol
+
+
+def train_log(run_dir: Path) -> Path:
+    return run_dir.parent / f"{run_dir.name}.train.log"
+
+
+def launch_record(run_dir: Path) -> Path:
+    """Beside the run (lerobot-train refuses an existing output dir): the commands that trained it."""
+    return run_dir.parent / f"{run_dir.name}.train.json"
+
+
+def last_step(run_dir: Path) -> int | None:
+    state = run_dir / "checkpoints" / "last" / "training_state" / "training_step.json"
+    return json.loads(state.read_text())["step"] if state.exists() else None
+
+
+def target_steps(run_dir: Path) -> int | None:
+    """The --steps the run was last launched with (its saved train config)."""
+    cfg = run_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    return json.loads(cfg.read_text()).get("steps") if cfg.exists() else None
+
+
+def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
+    ckpts = []
+    for d in sorted((run_dir / "checkpoints").glob("[0-9]*")):
+        if d.name.isdigit() and (d / "pretrained_model" / "model.safetensors").exists():
+            ckpts.append((int(d.name), d / "pretrained_model"))
+    return ckpts
+
+
+def recorded_episode_length(a: Args, task: str) -> int | None:
+    """The env step limit the task's demos were recorded under (their ghcbc_recording.json), so
+    every evaluation runs the world the demos came from; None: the task's default."""
+    lengths = set()
+    for space in ("ee_pose", "joint"):
+        info = dataset_root(a, task, space) / "meta" / "ghcbc_recording.json"
+        if info.exists():
+            lengths.add(json.loads(info.read_text()).get("episode_length"))
+    if len(lengths) > 1:
+        raise SystemExit(
+            f"{task}: the EE and joint demos were recorded with different episode lengths {lengths}"
+        )
+    return lengths.pop() if lengths else a.episode_length
+
+
