@@ -4,5 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 HF_DATASETS_OFFLINE=1 TRANSFORMERS_OFFLINE=1 WANDB_MODE=disabled
-.venv/bin/ruff check src tests examples benchmarks
+.venv/bin/ruff check src tests examples benchmarks experiments
 exec .venv/bin/python -m pytest "$@"

@@ -36,7 +36,7 @@ CPU_OPTIMISER: dict[str, object] = {"optimizer_lr": 1e-4, "optimizer_lr_backbone
 PAPER_CHUNKING: dict[str, object] = {"chunk_size": 20, "n_action_steps": 1, "temporal_ensemble_coeff": 0.01}
 FROM_SCRATCH: dict[str, object] = {"pretrained_backbone_weights": None}  # offline: no ImageNet download
 
-# The CPU recipe (benchmarks/recipe_sweep.py, results/recipe.json): ResNet-18 trained from scratch
+# The CPU recipe (experiments/sweeps/recipe_sweep.py, results/recipe.json): ResNet-18 trained from scratch
 # with GroupNorm at 120 x 160 learnt push_button fastest per CPU-minute of every variant measured;
 # the cosine schedule (LeRobot's, scaled to the run) steadied the last checkpoints.
 CPU_PRESET: dict[str, object] = {
