@@ -34,6 +34,8 @@ from experiments.reproduce.evaluate import evaluations
 from experiments.reproduce.results import (
     markdown_table,
     plot_curves,
+    repo_relative,
+    repo_relative_text,
     summarise,
     train_hours,
     wilson_interval,
@@ -57,7 +59,7 @@ def read_blind_floor(path: Path) -> dict[str, dict[str, Any]]:
             "seed": r.get("seed"),
             "seeds": f"{r['seed']}..{r['seed'] + n - 1}" if r.get("seed") is not None else None,
             "failures": r.get("failures", {}),
-            "dataset": r.get("dataset"),
+            "dataset": repo_relative(r.get("dataset"), REPO),
         }
     return out
 
@@ -87,6 +89,26 @@ def files_of(entry: dict[str, Any]) -> list[str]:
     for key in ("test", "test_latent_prior"):
         files += [rec["eval_info"] for rec in (entry.get(key) or {}).values() if rec and rec.get("eval_info")]
     return files + ([entry["video"]] if entry.get("video") else [])
+
+
+def copy_portable(src: Path, dst: Path) -> None:
+    """Copy src to dst atomically; a JSON file (lerobot-eval's eval_info.json lists its videos by
+    absolute path) has every absolute path under the repo rewritten repo-relative on the way, so
+    nothing committed under results/ names this machine's directories."""
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(dst.name + ".tmp")
+    if src.suffix == ".json":
+        tmp.write_text(repo_relative_text(src.read_text(), REPO))
+    else:
+        shutil.copyfile(src, tmp)
+    tmp.replace(dst)
+
+
+def make_portable(path: Path) -> None:
+    """Rewrite a results/ JSON file another stage wrote (the blind floor's records name their dataset
+    by the absolute --root they were given) with repo-relative paths."""
+    if path.exists() and (text := path.read_text()) != (portable_text := repo_relative_text(text, REPO)):
+        write_atomic(path, portable_text)
 
 
 def rank(order: tuple[str, ...], key: str) -> int:
@@ -216,10 +238,8 @@ def stage_collect(a: Args) -> None:
         return
     a.results_dir.mkdir(parents=True, exist_ok=True)
     for src, dst in copies:
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        tmp = dst.with_name(dst.name + ".tmp")
-        shutil.copyfile(src, tmp)
-        tmp.replace(dst)
+        copy_portable(src, dst)
+    make_portable(a.results_dir / "blind_floor.json")
     # Copies that back no number in summary.json (a forgotten entry, a checkpoint no longer
     # reported) are removed, so results/ stays one consistent snapshot (git keeps the history).
     wanted = {dst.resolve() for _, dst in copies} | kept_files
@@ -228,10 +248,9 @@ def stage_collect(a: Args) -> None:
         for stale in sorted(p for p in files if p.resolve() not in wanted):
             print(f"[collect] removing {rel(stale)}: no entry of summary.json uses it")
             stale.unlink()
+    summary = repo_relative(summary, REPO)  # entries carried over from older collects included
     write_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
     for p in plot_curves(summary, a.results_dir):
         print(f"[collect] wrote {p}")
     print(markdown_table(summary))
-
-

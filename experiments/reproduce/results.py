@@ -591,3 +591,30 @@ def write_atomic(path: Path, text: str) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(text)
     tmp.replace(path)
+
+
+# Where absolute machine paths start; none may appear in a file under results/ (a test checks).
+ABSOLUTE_PATH = re.compile(r"(?<![\w.~-])/(?:work|root|home|tmp|Users|mnt)/[^\s\"',]*")
+
+
+def repo_relative(value: Any, repo: Path) -> Any:
+    """`value` (a path, a string, or JSON-like data) with every absolute path under `repo` made
+    repo-relative: "/abs/repo/outputs/x.mp4" -> "outputs/x.mp4", "/abs/repo" -> ".". Anything else,
+    numbers included, is returned unchanged."""
+    if isinstance(value, dict):
+        return {k: repo_relative(v, repo) for k, v in value.items()}
+    if isinstance(value, list):
+        return [repo_relative(v, repo) for v in value]
+    if isinstance(value, Path):
+        value = str(value)
+    if not isinstance(value, str):
+        return value
+    root = str(repo).rstrip("/")
+    return "." if value == root else value.replace(f"{root}/", "")
+
+
+def repo_relative_text(text: str, repo: Path) -> str:
+    """A JSON or Markdown file's text with the absolute paths under `repo` made repo-relative, every
+    other byte unchanged (so numbers keep their exact spelling)."""
+    root = str(repo).rstrip("/")
+    return text.replace(f"{root}/", "").replace(f'"{root}"', '"."')
