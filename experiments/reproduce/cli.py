@@ -10,6 +10,7 @@ from experiments.reproduce.collect import stage_collect
 from experiments.reproduce.common import (
     ACT_PAPER_PRESET,
     ACT_PRESET,
+    DEFAULT_TRAIN_SEED,
     GHCBC_PAPER_PRESET,
     GHCBC_PRESET,
     POLICIES,
@@ -68,6 +69,21 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "--test-unfinished",
         action="store_true",
         help="test runs whose training has not reached its --steps yet (interim numbers)",
+    )
+    p.add_argument(
+        "--confirm-episodes",
+        type=int,
+        default=50,
+        help="evaluate: re-run the top 3 checkpoints by validation on this many validation episodes "
+        "once training is finished, and test the best of them (0: choose on the first validation alone)",
+    )
+    p.add_argument(
+        "--train-seeds",
+        type=int,
+        nargs="+",
+        default=[DEFAULT_TRAIN_SEED],
+        help=f"lerobot-train --seed of each run; a seed other than {DEFAULT_TRAIN_SEED} gets its own "
+        "run directory <policy>_seed<S>",
     )
     p.add_argument("--num-workers", type=int, default=1)
     p.add_argument(
@@ -144,6 +160,10 @@ def parse_args(argv: list[str] | None = None) -> Args:
         value = getattr(ns, name)
         if value is not None and value <= 0:
             p.error(f"{flags.get(name, '--' + name.replace('_', '-'))} must be > 0, got {value}")
+    if ns.confirm_episodes < 0:
+        p.error(f"--confirm-episodes must be >= 0 (0: no confirmation), got {ns.confirm_episodes}")
+    if min(ns.train_seeds) < 0 or len(set(ns.train_seeds)) != len(ns.train_seeds):
+        p.error(f"--train-seeds {ns.train_seeds}: expected distinct seeds >= 0, e.g. --train-seeds 1000 1001 1002")
     for item in ns.forget:
         task, _, pol = item.partition("/")
         if task not in TASKS or pol not in POLICIES:

@@ -21,6 +21,7 @@ DEMO_SEED = 0
 VAL_SEED = 100_000
 TEST_SEED = 200_000
 EVAL_SEED = VAL_SEED  # the name older scripts import
+DEFAULT_TRAIN_SEED = 1000  # lerobot-train --seed of every run made before several seeds existed
 
 # Preset names (lerobot_ghcbc.presets) per --preset; module-level so a recipe sweep can switch them.
 GHCBC_PRESET = "cpu"
@@ -67,6 +68,8 @@ class Args:
     pretrained_weights: str
     carry_height: float | None
     episode_length: int | None
+    train_seeds: list[int]
+    confirm_episodes: int
     policy_flag: list[str]
     train_flag: list[str]
     data_dir: Path
@@ -134,8 +137,19 @@ def pairs(a: Args) -> list[tuple[str, str]]:
     ]
 
 
-def run_dir_of(a: Args, task: str, pol: str) -> Path:
-    return a.runs_dir / task / pol
+def run_name(pol: str, seed: int = DEFAULT_TRAIN_SEED) -> str:
+    """A run's directory name: the policy, with its training seed unless it is the default one
+    (so runs made before several seeds existed keep their place)."""
+    return pol if seed == DEFAULT_TRAIN_SEED else f"{pol}_seed{seed}"
+
+
+def run_dir_of(a: Args, task: str, pol: str, seed: int = DEFAULT_TRAIN_SEED) -> Path:
+    return a.runs_dir / task / run_name(pol, seed)
+
+
+def runs(a: Args) -> list[tuple[str, str, int]]:
+    """(task, policy, training seed) of every run the arguments name."""
+    return [(task, pol, seed) for task, pol in pairs(a) for seed in a.train_seeds]
 
 
 def train_log(run_dir: Path) -> Path:

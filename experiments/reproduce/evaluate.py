@@ -19,14 +19,15 @@ from experiments.reproduce.common import (
     checkpoints,
     dataset_root,
     last_step,
-    pairs,
     recorded_episode_length,
     run,
     run_dir_of,
+    runs,
     space_of,
     target_steps,
 )
 from experiments.reproduce.results import EvalPoint, read_eval_info, select_best
+from experiments.reproduce.stats import confirm_candidates, select_confirmed
 
 
 def eval_command(
@@ -93,16 +94,28 @@ def evaluations(eval_root: Path, seed: int) -> dict[int, EvalPoint]:
 
 
 def stage_evaluate(a: Args) -> None:
-    for task, pol in pairs(a):
-        run_dir = run_dir_of(a, task, pol)
-        for step, model in checkpoints(run_dir):
+    """Every checkpoint on `--val-episodes` validation episodes; then, once training is finished,
+    the top CONFIRM_TOP of them again on `--confirm-episodes` (the selection's larger sample)."""
+    for task, pol, seed in runs(a):
+        run_dir = run_dir_of(a, task, pol, seed)
+        ckpts = dict(checkpoints(run_dir))
+        for step, model in ckpts.items():
             if a.eval_steps is not None and step not in a.eval_steps:
                 continue
             evaluate_into(a, task, pol, model, run_dir / "eval" / f"{step:06d}", VAL_SEED, a.val_episodes)
+        done, target = last_step(run_dir), target_steps(run_dir)
+        if a.confirm_episodes <= 0 or done is None or target is None or done < target:
+            continue  # confirm only on the finished curve: the top 3 of a partial one may change
+        val = [p for s, p in evaluations(run_dir / "eval", VAL_SEED).items() if s in ckpts]
+        for step in confirm_candidates(val):
+            out = run_dir / "eval_confirm" / f"{step:06d}"
+            evaluate_into(a, task, pol, ckpts[step], out, VAL_SEED, a.confirm_episodes)
 
 
-def reported_steps(run_dir: Path) -> tuple[int, int] | None:
-    """(best-by-validation step, final step) of a run, or None (no checkpoints or no validation)."""
+def reported_steps(run_dir: Path, confirm_episodes: int = 0) -> tuple[int, int] | None:
+    """(chosen step, final step) of a run, or None (no checkpoints, no validation, or its
+    confirmations still to run). Chosen: the best of the confirmed top checkpoints on their larger
+    evaluation when `confirm_episodes` > 0, else the best by the first validation."""
     ckpts = dict(checkpoints(run_dir))
     val = evaluations(run_dir / "eval", VAL_SEED)
     validated = [p for s, p in val.items() if s in ckpts]
@@ -110,18 +123,24 @@ def reported_steps(run_dir: Path) -> tuple[int, int] | None:
         return None
     if missing := sorted(set(ckpts) - set(val)):
         print(f"[test] {run_dir}: checkpoints {missing} have no validation yet; best is over {sorted(val)}")
-    return select_best(validated).step, max(ckpts)
+    if confirm_episodes <= 0:
+        return select_best(validated).step, max(ckpts)
+    confirmed = evaluations(run_dir / "eval_confirm", VAL_SEED)
+    if missing := sorted(set(confirm_candidates(validated)) - set(confirmed)):
+        print(f"[test] {run_dir}: checkpoints {missing} are not confirmed on {confirm_episodes} episodes yet")
+        return None
+    return select_confirmed(validated, confirmed).step, max(ckpts)
 
 
 def stage_test(a: Args) -> None:
-    for task, pol in pairs(a):
-        run_dir = run_dir_of(a, task, pol)
+    for task, pol, seed in runs(a):
+        run_dir = run_dir_of(a, task, pol, seed)
         done, target = last_step(run_dir), target_steps(run_dir)
         if not a.test_unfinished and (done is None or target is None or done < target):
             state = "not trained yet" if done is None else f"training not finished (step {done} of {target})"
             print(f"[test] {run_dir}: {state}, skipping (--test-unfinished tests it anyway)")
             continue
-        targets = reported_steps(run_dir)
+        targets = reported_steps(run_dir, a.confirm_episodes)
         if targets is None:
             print(f"[test] {run_dir}: no validated checkpoint yet (run evaluate first), skipping")
             continue

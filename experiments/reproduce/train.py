@@ -10,17 +10,19 @@ from pathlib import Path
 from typing import Any
 
 from experiments.reproduce.common import (
+    DEFAULT_TRAIN_SEED,
     ROWS,
     Args,
     bin_,
     dataset_root,
     last_step,
     launch_record,
-    pairs,
     portable,
     presets_for,
     run,
     run_dir_of,
+    run_name,
+    runs,
     space_of,
     train_log,
 )
@@ -42,8 +44,8 @@ def policy_flags(a: Args, pol: str) -> list[str]:
     return flags
 
 
-def train_command(a: Args, task: str, pol: str) -> list[str]:
-    out = run_dir_of(a, task, pol)
+def train_command(a: Args, task: str, pol: str, seed: int = DEFAULT_TRAIN_SEED) -> list[str]:
+    out = run_dir_of(a, task, pol, seed)
     root = dataset_root(a, task, space_of(pol))
     return [
         bin_("lerobot-train"),
@@ -60,8 +62,8 @@ def train_command(a: Args, task: str, pol: str) -> list[str]:
         f"--policy.device={a.device}",
         "--policy.push_to_hub=false",
         "--wandb.enable=false",
-        "--seed=1000",
-        f"--job_name={task}_{pol}",
+        f"--seed={seed}",
+        f"--job_name={task}_{run_name(pol, seed)}",
         *(f"--{kv}" for kv in a.train_flag),  # last: an experiment's lerobot-train overrides
     ]
 
@@ -98,7 +100,7 @@ def record_launch(a: Args, run_dir: Path, cmd: list[str], fresh: bool) -> None:
         rec = {
             "command": portable(cmd),
             "preset": a.preset,
-            "policy_preset": act_preset if run_dir.name == "act" else ghcbc_preset,
+            "policy_preset": act_preset if run_dir.name.split("_seed")[0] == "act" else ghcbc_preset,
             "pretrained_weights": a.pretrained_weights,
             "sessions": [],
         }
@@ -115,14 +117,14 @@ def record_launch(a: Args, run_dir: Path, cmd: list[str], fresh: bool) -> None:
 
 
 def stage_train(a: Args) -> None:
-    for task, pol in pairs(a):
-        out = run_dir_of(a, task, pol)
+    for task, pol, seed in runs(a):
+        out = run_dir_of(a, task, pol, seed)
         done = last_step(out)
         if done is not None and done >= a.steps:
             print(f"[train] {out} finished at step {done}, skipping")
             continue
         fresh = done is None
-        cmd = train_command(a, task, pol) if fresh else resume_command(a, out)
+        cmd = train_command(a, task, pol, seed) if fresh else resume_command(a, out)
         if fresh and out.exists() and not a.dry_run:
             shutil.rmtree(out)  # started but never checkpointed: nothing to resume from
         if not a.dry_run:

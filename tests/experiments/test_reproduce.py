@@ -422,6 +422,8 @@ def test_evaluate_validates_every_checkpoint_and_skips_finished_ones(
         "--runs-dir",
         str(tmp_path),
         "--dry-run",
+        "--confirm-episodes",
+        "0",
         *FAST,
     ]
 
@@ -446,7 +448,7 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     (
         tmp_path / "sort" / "act" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     ).write_text(json.dumps({"steps": 3000}))  # act is still training
-    base = ["test", "--tasks", "sort", "--runs-dir", str(tmp_path), "--dry-run", *FAST]
+    base = ["test", "--tasks", "sort", "--runs-dir", str(tmp_path), "--dry-run", "--confirm-episodes", "0", *FAST]
     cli.main(base)
     out = capsys.readouterr().out
     cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
@@ -469,6 +471,35 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     cli.main([*base, "--policies", "act", "--test-unfinished"])
     (cmd,) = _commands(capsys)
     assert "/sort/act/test/000500.partial" in cmd
+
+
+def test_selection_waits_for_its_confirmations_and_follows_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    run = _fake_run(tmp_path, "basketball", "ghcbc", {500: 4, 1000: 15, 1500: 14, 2000: 12}, 2000)
+    base = ["--tasks", "basketball", "--policies", "ghcbc", "--runs-dir", str(tmp_path), "--dry-run", *FAST]
+    cli.main(["evaluate", *base])  # every checkpoint validated: the top 3 (1000, 1500, 2000) again, on 50
+    cmds = _commands(capsys)
+    assert [c.split("eval_confirm/")[1][:6] for c in cmds] == ["001000", "001500", "002000"]
+    assert all("--eval.n_episodes=50" in c and "--seed=100000" in c for c in cmds)
+    cli.main(["test", *base])  # unconfirmed: nothing is tested
+    assert not _commands(capsys)
+    for step, k in ((1000, 30), (1500, 41), (2000, 33)):
+        _eval(run / "eval_confirm" / f"{step:06d}", 50, k, None)
+    cli.main(["test", *base])  # 1500 wins on 50 episodes though 1000 led on 20
+    chosen = [c for c in _commands(capsys) if "latent_prior" not in c]
+    assert ["/test/001500." in chosen[0], "/test/002000." in chosen[1]] == [True, True]
+
+
+def test_training_seeds_get_their_own_runs(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    argv = ["train", "--tasks", "sort", "--policies", "ghcbc", "--train-seeds", "1000", "1001", "--dry-run"]
+    cli.main([*argv, *FAST, "--runs-dir", str(tmp_path)])
+    first, second = _commands(capsys)
+    assert "--seed=1000" in first and f"--output_dir={tmp_path}/sort/ghcbc " in first
+    assert "--seed=1001" in second and f"--output_dir={tmp_path}/sort/ghcbc_seed1001 " in second
+    with pytest.raises(SystemExit):
+        cli.parse_args([*argv[:-1], "1000", *FAST])
+    assert "expected distinct seeds" in capsys.readouterr().err
 
 
 def test_blind_floor_stage_runs_the_packaged_command_once_per_task(

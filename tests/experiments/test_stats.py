@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-
 from experiments.reproduce import stats
 from experiments.reproduce.results import EvalPoint
 
