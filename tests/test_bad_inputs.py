@@ -26,7 +26,14 @@ from lerobot.configs.types import FeatureType, PolicyFeature
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 from lerobot_ghcbc import presets
-from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE
+from lerobot_ghcbc.constants import (
+    ACTION,
+    ANNOTATION_KEYS,
+    LEGACY_ANNOTATION_KEYS,
+    OBS_EE_POSE,
+    OBS_STATE,
+    OBS_WRIST_IMAGE,
+)
 from lerobot_ghcbc.datasets import annotate, record, view
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.segments import segment_annotations
@@ -34,6 +41,7 @@ from lerobot_ghcbc.segments import segment_annotations
 BIN = Path(sys.executable).parent
 PLAIN = "data/plain"  # GHCBC-ready: wrist camera, state, EE pose, action, annotations
 BARE = "data/bare"  # another robot's layout: `observation.image`, 4-D state, no EE pose, no annotations
+LEGACY = "data/legacy"  # PLAIN as an earlier release annotated it: keys `ghcbc.*`, not `observation.ghcbc.*`
 CKPT = "ckpt"  # a GHCBC config.json, as in a checkpoint's pretrained_model/
 NOTES = "notes"  # unrelated files that no --overwrite may delete
 FILE = "file.txt"
@@ -100,6 +108,9 @@ CASES = {
         "annotate", ["--root", BARE, "--output-root", NOTES, "--overwrite"], "--output-root", "--overwrite refused"
     ),
     "annotate-done": bad("annotate", ["--root", PLAIN, "--output-root", "out/a"], "already holds", "expected a dataset"),
+    "annotate-convert-notes": bad(
+        "annotate", ["--root", LEGACY, "--output-root", NOTES, "--overwrite"], "--output-root", "--overwrite refused"
+    ),
     # -- view ----------------------------------------------------------------------------------
     "view-episode": bad("view", ["--root", PLAIN, "--episode", "5", "--output-dir", "out/v"], "--episode 5", "0 <= N < 2"),
     "view-not-dataset": bad("view", ["--root", NOTES, "--output-dir", "out/v"], "--root", "expected a dataset"),
@@ -132,6 +143,10 @@ CASES = {
     "train-thresholds": bad(
         "lerobot-train", [*TRAIN, "--policy.gripper_open_threshold=0.7"], "--policy.gripper_open_threshold=0.7", "0.4"
     ),
+    "train-legacy-dataset": bad(
+        "lerobot-train", [*TRAIN[:2], f"--dataset.root={LEGACY}", *TRAIN[3:], *TINY], "earlier names",
+        f"lerobot-ghcbc-annotate --root {LEGACY} --output-root {LEGACY}_ghcbc", f"--dataset.root={LEGACY}_ghcbc",
+    ),
     "train-env-task": bad(
         "lerobot-train", [*TRAIN, "--env.type=ghcbc_sawyer", "--env.task=bogus"], "--env.task 'bogus'", "sort"
     ),
@@ -150,6 +165,10 @@ CASES = {
         "lerobot-train", [*TRAIN, *TINY, "--policy.image_key=top"], "--policy.image_key='top'", "set --policy.image_key",
         installed=True,
     ),
+    "installed-train-legacy-dataset": bad(
+        "lerobot-train", [*TRAIN[:2], f"--dataset.root={LEGACY}", *TRAIN[3:], *TINY],
+        f"lerobot-ghcbc-annotate --root {LEGACY} --output-root {LEGACY}_ghcbc", installed=True,
+    ),
     "installed-train-gripper": bad(
         "lerobot-train", [*TRAIN, *TINY, "--policy.gripper_index=12"], "--policy.gripper_index=12", "gripper channel",
         installed=True,
@@ -166,8 +185,9 @@ SCRIPTS = {
 }
 
 
-def _tiny_dataset(root: Path, annotated: bool) -> None:
-    """Two short episodes; `annotated`: our layout with annotations, else another robot's (4-D state)."""
+def _tiny_dataset(root: Path, annotated: bool, legacy: bool = False) -> None:
+    """Two short episodes; `annotated`: our layout with annotations (`legacy`: under their earlier
+    keys), else another robot's (4-D state)."""
     state_dim = 8 if annotated else 4
     camera = OBS_WRIST_IMAGE if annotated else "observation.image"
     features = {
@@ -184,11 +204,14 @@ def _tiny_dataset(root: Path, annotated: bool) -> None:
               for k in (OBS_STATE, ACTION, OBS_EE_POSE)}  # fmt: skip
         ep[ACTION][:, -1] = np.arange(length) >= 3  # the gripper closes at step 3
         if annotated:
-            ep.update(segment_annotations(ep[ACTION][:, -1], ep[OBS_STATE], ep[OBS_EE_POSE]))
+            notes = segment_annotations(ep[ACTION][:, -1], ep[OBS_STATE], ep[OBS_EE_POSE])
+            old = {new: old for old, new in LEGACY_ANNOTATION_KEYS.items()}
+            ep.update({old[k] if legacy else k: v for k, v in notes.items()})
         episodes.append(ep)
     if annotated:
-        features.update({k: {"dtype": "float32", "shape": (v.shape[1],), "names": None}
-                         for k, v in episodes[0].items() if k.startswith("ghcbc.")})  # fmt: skip
+        keys = [k for k in (*ANNOTATION_KEYS, *LEGACY_ANNOTATION_KEYS) if k in episodes[0]]
+        features.update({k: {"dtype": "float32", "shape": (episodes[0][k].shape[1],), "names": None}
+                         for k in keys})  # fmt: skip
     ds = LeRobotDataset.create("local/tiny", fps=10, features=features, root=root, use_videos=False)
     for ep in episodes:
         for t in range(len(ep[ACTION])):
@@ -203,6 +226,7 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     ws = tmp_path_factory.mktemp("bad_inputs")
     _tiny_dataset(ws / PLAIN, annotated=True)
     _tiny_dataset(ws / BARE, annotated=False)
+    _tiny_dataset(ws / LEGACY, annotated=True, legacy=True)
     (ws / BARE / "notes.txt").write_text("not written by LeRobot")  # so --overwrite must refuse it
     (ws / NOTES).mkdir()
     (ws / NOTES / "thesis.tex").write_text("irreplaceable")

@@ -58,7 +58,9 @@ assert "ghcbc_sawyer" in EnvConfig.get_known_choices()
 cls = get_policy_class("ghcbc")
 pre, post = make_pre_post_processors(PreTrainedConfig.get_choice_class("ghcbc")())
 steps = [type(step).__name__ for step in pre.steps]
-assert "ReferencePoseNormalizerStep" in steps, steps
+assert "ReferencePoseNormalizerStep" not in steps, steps  # LeRobot's own steps only
+from lerobot.processor import ProcessorStepRegistry
+assert "ghcbc_reference_normalizer" in ProcessorStepRegistry.list()  # old checkpoints' pipelines load
 import gymnasium as gym
 assert all(f"lerobot_ghcbc/{task}-v0" in gym.registry for task in ("sort", "push_button", "basketball"))
 assert "mujoco" not in sys.modules and "mink" not in sys.modules

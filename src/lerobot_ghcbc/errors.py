@@ -1,13 +1,17 @@
 """How a bad input reaches the user: one line naming the argument, the value and the fix, no traceback.
 
 Two paths:
-- our own CLIs (record, annotate, view, presets) catch :class:`UsageError` (and the ``ValueError``s
-  of the configs) in ``main()`` and print ``<prog>: error: <message>`` via :func:`fail`;
-- ``lerobot-train`` / ``lerobot-eval`` build our configs through draccus, which replaces any
-  ``ValueError`` raised in ``__post_init__`` by "Couldn't instantiate class GHCBCConfig" (and
-  LeRobot prints only that, or a traceback for the env config). :func:`surface_config_errors`
-  wraps ``__post_init__`` / ``validate_features``: inside a LeRobot CLI it exits with the message
-  as one line (as argparse does for a bad flag); everywhere else the ``ValueError`` is raised unchanged.
+- our own CLIs (record, annotate, view, robustness, blind-floor, presets) catch :class:`UsageError`
+  (and the ``ValueError`` / :class:`GHCBCConfigError` of the configs) in ``main()`` and print
+  ``<prog>: error: <message>`` via :func:`fail`;
+- ``lerobot-train`` / ``lerobot-eval`` build our configs (``GHCBCConfig``, ``SawyerEnvConfig``)
+  through draccus inside ``lerobot.configs.parser.wrap``. Their ``__post_init__`` raises
+  :class:`GHCBCConfigError`, a draccus ``DecodingError``: draccus passes it through (it rewraps
+  only ``TypeError`` / ``ValueError`` into an opaque "Couldn't instantiate class ..."), and
+  ``wrap`` prints ``error: <message>`` and exits 1, with no traceback. Where the config is a
+  ``X | None`` field (lerobot-train's ``--policy`` / ``--env``) draccus's union decoder puts one
+  line before it ("Could not decode the value into any of the given types:"); the last line is
+  ours. A Python caller that builds a bad config gets the same exception and the same message.
 """
 
 from __future__ import annotations
@@ -17,20 +21,41 @@ import dataclasses
 import functools
 import re
 import sys
-import traceback
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, TypeVar
+
+from draccus.utils import DecodingError
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-# Every LeRobot CLI (lerobot-train, lerobot-eval, ...) parses and runs inside this public decorator module.
-LEROBOT_CLI_MODULE = "lerobot.configs.parser"
 USAGE_EXIT_CODE = 2  # argparse's exit status for a bad argument
 
 
 class UsageError(ValueError):
     """A bad command-line value; the message names the flag, the value found and what is expected."""
+
+
+class GHCBCConfigError(DecodingError):
+    """A bad value of a GHCBC config (``--policy.*`` of ``--policy.type=ghcbc``, ``--env.*`` of
+    ``--env.type=ghcbc_sawyer``): one line naming ``--<prefix>.<field>=<value>`` and the fix.
+
+    It is deliberately *not* a ``ValueError``: draccus catches ``TypeError`` / ``ValueError`` from
+    ``__post_init__`` and replaces them with a ``ParsingError`` that LeRobot does not catch (a
+    traceback ending in "Couldn't instantiate class"). Catch it (or :data:`BAD_CONFIG`) instead.
+
+    ``key_path`` is empty on purpose: a config cannot know where it is nested (``policy``,
+    ``env``), and draccus's union decoder raises ``ValueError`` on a ``DecodingError`` whose key path
+    does not start with its own; the flag is spelt in the message instead. ``field`` names the
+    config field, where one is to blame.
+    """
+
+    def __init__(self, message: str, field: str | None = None) -> None:
+        super().__init__((), one_line(message))
+        self.field = field
+
+
+# What our CLIs catch around building a config or validating its values.
+BAD_CONFIG = (ValueError, GHCBCConfigError)
 
 
 def fail(prog: str, error: BaseException | str) -> int:
@@ -41,13 +66,6 @@ def fail(prog: str, error: BaseException | str) -> int:
 
 def one_line(message: str) -> str:
     return " ".join(message.split())
-
-
-def in_lerobot_cli() -> bool:
-    """True while a LeRobot command-line entry point (``lerobot.configs.parser.wrap``) is on the stack."""
-    return any(
-        frame.f_globals.get("__name__") == LEROBOT_CLI_MODULE for frame, _ in traceback.walk_stack(None)
-    )
 
 
 def as_cli_flags(
@@ -64,9 +82,10 @@ def as_cli_flags(
     return re.sub(pattern, lambda m: f"--{prefix}.{aliases[m.group(1) or m.group(2)]}", message)
 
 
-def surface_config_errors(prefix: str, aliases: dict[str, str] | None = None) -> Callable[[F], F]:
-    """Decorate a config method that raises ``ValueError`` so that, under ``lerobot-train`` /
-    ``lerobot-eval``, the error ends the run as one line ``<prog>: error: --<prefix>.<field>=...``."""
+def config_errors(prefix: str, aliases: dict[str, str] | None = None) -> Callable[[F], F]:
+    """Decorate a config method whose checks raise ``ValueError`` (the shared checks of
+    :mod:`lerobot_ghcbc.world`, :mod:`lerobot_ghcbc.segments` raise those): re-raise each as
+    :class:`GHCBCConfigError` with the fields spelt as flags ``--<prefix>.<field>``."""
 
     def decorate(method: F) -> F:
         @functools.wraps(method)
@@ -74,12 +93,10 @@ def surface_config_errors(prefix: str, aliases: dict[str, str] | None = None) ->
             try:
                 return method(self, *args, **kwargs)
             except ValueError as error:
-                if not in_lerobot_cli():
-                    raise
                 names = [f.name for f in dataclasses.fields(self)] if dataclasses.is_dataclass(self) else []
                 message = as_cli_flags(str(error), prefix, names, aliases)
-                # SystemExit passes through draccus's `except Exception` and ends without a traceback.
-                raise SystemExit(fail(Path(sys.argv[0]).name, message)) from None
+                blamed = re.search(rf"--{re.escape(prefix)}\.(\w+)", message)
+                raise GHCBCConfigError(message, blamed and blamed.group(1)) from error
 
         return wrapper  # type: ignore[return-value]
 

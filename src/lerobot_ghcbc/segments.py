@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from lerobot_ghcbc.constants import REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
+from lerobot_ghcbc.constants import ANNOTATION_INFO, REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
 
 DEFAULT_CLOSE_THRESHOLD = 0.6  # paper Table 3
 DEFAULT_OPEN_THRESHOLD = 0.4  # paper Table 3
@@ -134,9 +134,6 @@ __all__ = [
     "segment_annotations",
     "toggle_steps",
 ]
-
-
-ANNOTATION_INFO = "meta/ghcbc_annotations.json"  # how a dataset's annotations were segmented
 
 
 def write_annotation_info(root: Path, gripper_index: int, thresholds: tuple[float, float]) -> None:

@@ -66,6 +66,16 @@ def check_choice(arg_name: str, value: Any, allowed: Collection[Any]) -> Any:
     return value
 
 
+def action_space_of(action_names: list[str] | tuple[str, ...] | None) -> str | None:
+    """The action space whose channel names are ``action_names`` (a dataset's ``action`` names), or None."""
+    if action_names is None:
+        return None
+    for space, names in ACTION_NAMES.items():
+        if tuple(action_names) == tuple(names):
+            return space
+    return None
+
+
 def keyframe_qpos(name: str, xml: str = ROBOT_XML) -> np.ndarray:
     """``qpos`` of the keyframe ``name`` in ``envs/sawyer_mjcf/<xml>``, float64, read as XML (no MuJoCo)."""
     root = ET.fromstring((files(MJCF_PACKAGE) / xml).read_text())
@@ -98,6 +108,7 @@ __all__ = [
     "STATE_NAMES",
     "TASKS",
     "WRIST_IMAGE_SIZE",
+    "action_space_of",
     "check_choice",
     "keyframe_qpos",
 ]

@@ -20,7 +20,9 @@ from lerobot_ghcbc.constants import (
     STEPS_SINCE_TOGGLE,
 )
 from lerobot_ghcbc.datasets import annotate
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+from lerobot_ghcbc.policy.training_dataset import check_training_dataset
 from lerobot_ghcbc.segments import read_annotation_info, segment_annotations
 
 ANNOTATIONS = [REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE]
@@ -160,7 +162,14 @@ def test_thresholds_are_recorded_and_checked_by_the_policy(tmp_path, capsys):
     """Other toggle thresholds segment the annotations, land in meta/ghcbc_annotations.json and in
     the printed flags; a policy with other thresholds is refused before training."""
     make_foreign_dataset(tmp_path / "src", state_dim=8, ee_pose=False, gripper_index=7)
-    argv = ["--root", str(tmp_path / "src"), "--gripper-close-threshold", "0.7", "--gripper-open-threshold", "0.3"]
+    argv = [
+        "--root",
+        str(tmp_path / "src"),
+        "--gripper-close-threshold",
+        "0.7",
+        "--gripper-open-threshold",
+        "0.3",
+    ]
     assert annotate.main(argv) == 0
     out = tmp_path / "src_ghcbc"
     flags = _flag_values(capsys.readouterr().out)
@@ -177,12 +186,15 @@ def test_thresholds_are_recorded_and_checked_by_the_policy(tmp_path, capsys):
         input_features={k: f for k, f in features.items() if f.type is not FeatureType.ACTION},
         output_features={ACTION: features[ACTION]},
     )
-    make(gripper_close_threshold=0.7, gripper_open_threshold=0.3).check_dataset_annotations(
-        written.meta.features, str(out)
+    check_training_dataset(
+        make(gripper_close_threshold=0.7, gripper_open_threshold=0.3), written.meta.features, out
     )
-    with pytest.raises(ValueError, match=r"--policy\.gripper_close_threshold=0\.7"):
-        make().check_dataset_annotations(written.meta.features, str(out))
-    assert annotate.main([*argv[:2], "--output-root", str(tmp_path / "y"), "--gripper-open-threshold", "0.9"]) == 2
+    with pytest.raises(GHCBCConfigError, match=r"--policy\.gripper_close_threshold=0\.7"):
+        check_training_dataset(make(), written.meta.features, out)
+    assert (
+        annotate.main([*argv[:2], "--output-root", str(tmp_path / "y"), "--gripper-open-threshold", "0.9"])
+        == 2
+    )
     assert "--gripper-open-threshold" in capsys.readouterr().err
 
 
@@ -190,3 +202,50 @@ def test_recorder_records_its_thresholds(record_dataset):
     root, _ = record_dataset("push_button")
     info = read_annotation_info(root)
     assert (info["gripper_close_threshold"], info["gripper_open_threshold"]) == (0.6, 0.4)
+
+
+def test_a_dataset_of_the_earlier_layout_is_converted(tmp_path, capsys):
+    """Annotations under the earlier `ghcbc.*` keys: training refuses them, naming the command that
+    converts them; that command renames them, values, statistics and side files unchanged."""
+    from lerobot.datasets.dataset_tools import modify_features
+
+    from lerobot_ghcbc.constants import ANNOTATION_INFO, LEGACY_ANNOTATION_KEYS
+
+    make_foreign_dataset(tmp_path / "src", state_dim=8, ee_pose=True, gripper_index=7)
+    assert annotate.main(["--root", str(tmp_path / "src"), "--output-root", str(tmp_path / "new")]) == 0
+    current = LeRobotDataset("local/src", root=tmp_path / "new")
+    values = _columns(current)
+    old_names = {new: old for old, new in LEGACY_ANNOTATION_KEYS.items()}
+    modify_features(  # the same dataset as an earlier release wrote it
+        current,
+        add_features={old_names[k]: (np.stack(values[k]), current.meta.features[k]) for k in ANNOTATIONS},
+        remove_features=ANNOTATIONS,
+        output_dir=tmp_path / "old",
+        repo_id="local/src",
+    )
+    (tmp_path / "old" / ANNOTATION_INFO).write_text((tmp_path / "new" / ANNOTATION_INFO).read_text())
+    old = LeRobotDataset("local/src", root=tmp_path / "old")
+    config = GHCBCConfig(
+        vision_backbone="small_cnn",
+        input_features={
+            k: f for k, f in dataset_to_policy_features(old.meta.features).items() if k != ACTION
+        },
+        output_features={ACTION: dataset_to_policy_features(old.meta.features)[ACTION]},
+        image_key="observation.image",
+        resize_shape=(32, 32),
+    )
+    old_root = tmp_path / "old"
+    command = f"lerobot-ghcbc-annotate --root {old_root} --output-root {old_root}_ghcbc"
+    with pytest.raises(GHCBCConfigError, match=command):
+        check_training_dataset(config, old.meta.features, old_root)
+
+    capsys.readouterr()
+    assert annotate.main(["--root", str(old_root), "--output-root", f"{old_root}_ghcbc"]) == 0
+    assert "Converted the GHCBC annotations" in capsys.readouterr().out
+    converted = LeRobotDataset("local/src", root=f"{old_root}_ghcbc")
+    assert not set(LEGACY_ANNOTATION_KEYS) & set(converted.meta.features)
+    for key in ANNOTATIONS:
+        np.testing.assert_array_equal(np.stack(_columns(converted)[key]), np.stack(values[key]))
+        np.testing.assert_allclose(converted.meta.stats[key]["mean"], current.meta.stats[key]["mean"])
+    assert read_annotation_info(f"{old_root}_ghcbc") == read_annotation_info(tmp_path / "new")
+    check_training_dataset(config, converted.meta.features, f"{old_root}_ghcbc")

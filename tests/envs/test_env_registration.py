@@ -16,9 +16,12 @@ def test_config_features_and_errors() -> None:
         features = env_to_policy_features(SawyerEnvConfig(task="basketball", action_space=action_space))
         assert features[ACTION].shape == (8,) and features[OBS_STATE].shape == (8,)
         assert features[OBS_EE_POSE].shape == (8,) and features[OBS_WRIST_IMAGE].shape == (3, 120, 160)
-    with pytest.raises(ValueError, match="push_button"):
+    from lerobot_ghcbc.errors import GHCBCConfigError
+
+    # GHCBCConfigError, not ValueError: draccus would hide a ValueError from lerobot-eval (errors.py).
+    with pytest.raises(GHCBCConfigError, match="push_button"):
         SawyerEnvConfig(task="stack")
-    with pytest.raises(ValueError, match="joint"):
+    with pytest.raises(GHCBCConfigError, match="joint"):
         SawyerEnvConfig(action_space="cartesian")
 
 

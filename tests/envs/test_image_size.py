@@ -14,6 +14,7 @@ from lerobot.envs.utils import env_to_policy_features
 from lerobot_ghcbc.constants import OBS_WRIST_IMAGE, WRIST_CAMERA
 from lerobot_ghcbc.datasets.features import sawyer_features
 from lerobot_ghcbc.envs.configuration_sawyer import SawyerEnvConfig
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.world import WRIST_IMAGE_SIZE
 
 
@@ -37,7 +38,10 @@ def test_env_config_renders_and_declares_its_size(size: tuple[int, int]) -> None
 
 
 def test_bad_size_names_the_fields() -> None:
-    with pytest.raises(ValueError, match=r"env\.image_height, env\.image_width must be two integers >= 8"):
+    # GHCBCConfigError, not ValueError: draccus would hide a ValueError from lerobot-eval (errors.py).
+    with pytest.raises(
+        GHCBCConfigError, match=r"--env\.image_height, --env\.image_width must be two integers >= 8"
+    ):
         SawyerEnvConfig(image_height=4)
 
 

@@ -103,6 +103,17 @@ def test_demos_of_a_longer_episode_warn_until_the_env_runs_as_long(
     assert not caplog.records
 
 
+def test_the_env_config_refuses_the_command_line_checkpoint(checkpoint, monkeypatch) -> None:
+    """The check runs when the env config is built (parse time), reading --policy.path from argv."""
+    path = checkpoint("ghcbc", "ee_pose")
+    monkeypatch.setattr(sys, "argv", ["lerobot-eval", f"--policy.path={path}"])
+    with pytest.raises(EnvMismatchError, match="outputs ee_pose actions"):
+        SawyerEnvConfig(task="push_button", action_space="joint", image_height=32, image_width=40)
+    SawyerEnvConfig(
+        task="push_button", action_space="joint", image_height=32, image_width=40, check_checkpoint=False
+    )
+
+
 @pytest.mark.parametrize(
     ("kind", "ckpt_space", "flags", "message"),
     [
@@ -131,7 +142,9 @@ def test_lerobot_eval_exits_before_the_first_episode(
          "--eval.batch_size=1", f"--output_dir={out}"],
         capture_output=True, text=True, env=ENV, timeout=300,
     )  # fmt: skip
-    assert proc.returncode == 2, proc.stderr[-3000:]
+    # Refused while LeRobot parses the command line: its parser prints `error: ...` and exits 1.
+    assert proc.returncode == 1, proc.stderr[-3000:]
     last = proc.stderr.strip().splitlines()[-1]
-    assert last.startswith("lerobot-eval: error: checkpoint ") and message in last, proc.stderr[-3000:]
+    assert last.startswith("error: checkpoint ") and message in last, proc.stderr[-3000:]
+    assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
     assert not (out / "eval_info.json").exists() and not (out / "videos").exists()

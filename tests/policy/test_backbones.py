@@ -8,6 +8,7 @@ import pytest
 import torch
 from torch import nn
 
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.policy.backbones import build_backbone, resolve_norm
 from lerobot_ghcbc.policy.configuration_ghcbc import SUPPORTED_BACKBONES
 from tests.policy.policy_helpers import tiny_config
@@ -48,8 +49,11 @@ def test_group_norm_encodes_a_frame_independently_of_its_batch():
 def test_norm_resolution_is_recorded_in_the_config():
     assert resolve_norm("auto", "DEFAULT") == "frozen_batch_norm"
     assert resolve_norm("auto", None) == "group_norm"
-    assert tiny_config(vision_backbone="resnet18", pretrained_backbone_weights=None).backbone_norm == "group_norm"
+    assert (
+        tiny_config(vision_backbone="resnet18", pretrained_backbone_weights=None).backbone_norm
+        == "group_norm"
+    )
     # small_cnn has no pretrained weights: DEFAULT means none there
     assert tiny_config(pretrained_backbone_weights="DEFAULT").pretrained_backbone_weights is None
-    with pytest.raises(ValueError, match="backbone_norm"):
+    with pytest.raises(GHCBCConfigError, match="backbone_norm"):  # not a ValueError: see errors.py
         tiny_config(backbone_norm="batch_norm")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -18,11 +19,24 @@ from lerobot.policies.act.modeling_act import ACTPolicy
 from lerobot.policies.factory import make_pre_post_processors
 from safetensors.torch import load_file, save_file
 
-from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
+from lerobot_ghcbc.constants import (
+    ACTION,
+    OBS_EE_POSE,
+    OBS_STATE,
+    OBS_WRIST_IMAGE,
+    REFERENCE_EE_POSE,
+    REFERENCE_STATE,
+    STEPS_SINCE_TOGGLE,
+)
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
 from tests.policy.policy_helpers import TINY, policy_features, tiny_config, tiny_stats
 
 ARTIFACT = Path(__file__).parent / "artifacts" / "ghcbc_tiny_seed0.safetensors"
+# config.json and processor files of the tiny config as saved before the annotations became
+# `observation.ghcbc.*` (keys `ghcbc.*`, a `ghcbc_reference_normalizer` step); the weights are
+# those of a fresh policy (the architecture did not change), saved by the test.
+LEGACY_CHECKPOINT = Path(__file__).parent / "artifacts" / "legacy_checkpoint"
 REGENERATE = os.environ.get("GHCBC_REGENERATE_ARTIFACTS") == "1"
 
 
@@ -39,8 +53,8 @@ def synthetic_batch(config, batch_size: int = 2, seed: int = 0) -> dict[str, tor
         ACTION: torch.randn(batch_size, k + chunk, 8, generator=g),
         f"{ACTION}_is_pad": torch.zeros(batch_size, k + chunk, dtype=torch.bool),
         REFERENCE_STATE: torch.randn(batch_size, 8, generator=g),
-        "ghcbc.reference_ee_pose": torch.randn(batch_size, 8, generator=g),
-        "ghcbc.steps_since_toggle": torch.tensor([[2.0], [9.0]])[:batch_size],
+        REFERENCE_EE_POSE: torch.randn(batch_size, 8, generator=g),
+        STEPS_SINCE_TOGGLE: torch.tensor([[2.0], [9.0]])[:batch_size],
         "index": torch.arange(batch_size) + 10,
     }
 
@@ -204,3 +218,31 @@ def test_backward_compatibility_artifact():
     expected = load_file(ARTIFACT)
     torch.testing.assert_close(result["loss"], expected["loss"], rtol=1e-5, atol=1e-6)
     torch.testing.assert_close(result["actions"], expected["actions"], rtol=1e-5, atol=1e-6)
+
+
+def test_checkpoint_with_the_earlier_annotation_keys_loads_and_acts(tmp_path):
+    """Backward compatibility: a checkpoint whose config.json names `ghcbc.reference_state` ... and
+    whose preprocessor ends in the old reference normaliser loads through LeRobot's factory and
+    acts exactly as the same weights in today's pipeline."""
+    config = tiny_config(**{**TINY, "dropout": 0.0})
+    fresh = GHCBCPolicy(config, dataset_stats=tiny_stats())
+    fresh.save_pretrained(tmp_path / "fresh")
+    old = shutil.copytree(LEGACY_CHECKPOINT, tmp_path / "old")
+    shutil.copy(tmp_path / "fresh" / "model.safetensors", old / "model.safetensors")
+    assert json.loads((old / "config.json").read_text())["reference_state_key"] == "ghcbc.reference_state"
+
+    loaded = GHCBCPolicy.from_pretrained(old)
+    assert (loaded.config.reference_state_key, loaded.config.steps_since_toggle_key) == (
+        REFERENCE_STATE,
+        STEPS_SINCE_TOGGLE,
+    )
+    old_pre, old_post = make_pre_post_processors(loaded.config, pretrained_path=str(old))
+    assert "ReferencePoseNormalizerStep" in [type(step).__name__ for step in old_pre.steps]
+    new_pre, new_post = make_ghcbc_pre_post_processors(config, tiny_stats())
+
+    def actions(policy, pre, post):
+        policy.reset()
+        torch.manual_seed(0)
+        return torch.cat([post(policy.select_action(pre(obs))) for obs in observations()])
+
+    torch.testing.assert_close(actions(loaded, old_pre, old_post), actions(fresh.eval(), new_pre, new_post))

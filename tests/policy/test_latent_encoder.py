@@ -6,6 +6,7 @@ import pytest
 import torch
 from lerobot.policies.act.modeling_act import ACTEncoder
 
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.latent_encoder import cls_output
 
@@ -39,5 +40,5 @@ def test_cls_output_equals_the_full_encoder_at_token_0(pre_norm: bool, layers: i
 
 
 def test_encoders_need_a_layer() -> None:
-    with pytest.raises(ValueError, match="n_latent_encoder_layers=0 must be >= 1"):
+    with pytest.raises(GHCBCConfigError, match="n_latent_encoder_layers=0 must be >= 1"):  # see errors.py
         GHCBCConfig(n_latent_encoder_layers=0)

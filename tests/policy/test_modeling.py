@@ -10,10 +10,12 @@ import torch
 from lerobot.datasets import LeRobotDataset
 
 from lerobot_ghcbc.constants import OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.policy.backbones import weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
+from lerobot_ghcbc.presets import PRESETS
 from tests.policy.policy_helpers import (
     TINY,
     collate,
@@ -140,7 +142,9 @@ def test_cached_history_equals_exact_history(tiny_dataset):
 
 def test_cached_history_masks_frames_not_in_the_cache(tiny_dataset):
     config = dataset_config(tiny_dataset, dropout=0.0, history_vision_mode="cached")
-    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta).train()
+    policy = GHCBCPolicy(
+        config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta
+    ).train()
     last_frames = range(tiny_dataset.meta.total_frames - 3, tiny_dataset.meta.total_frames)
     with torch.no_grad():
         inputs, stats = policy._training_inputs(training_batch(tiny_dataset, config, indices=last_frames))
@@ -235,7 +239,7 @@ def test_missing_annotations_fail_at_construction_with_the_annotated_root(tiny_d
     features = {k: v for k, v in tiny_dataset.meta.features.items() if k != REFERENCE_STATE}
     meta = SimpleNamespace(features=features, root=tiny_dataset.root, stats=tiny_dataset.meta.stats)
     root = str(tiny_dataset.root)
-    with pytest.raises(ValueError, match=f"--root {root}.*--dataset.root={root}_ghcbc"):
+    with pytest.raises(GHCBCConfigError, match=f"--root {root}.*--dataset.root={root}_ghcbc"):
         GHCBCPolicy(config, dataset_stats=meta.stats, dataset_meta=meta)
 
 
@@ -253,7 +257,8 @@ def test_missing_annotations_fail_at_construction_with_the_annotated_root(tiny_d
     ],
 )
 def test_bad_config_values_raise(overrides, message):
-    with pytest.raises(ValueError, match=message):
+    # GHCBCConfigError, not ValueError: draccus would hide a ValueError from lerobot-train (errors.py).
+    with pytest.raises(GHCBCConfigError, match=message):
         tiny_config(**overrides)
 
 
@@ -276,7 +281,7 @@ def test_bad_features_raise_at_construction(change, message):
     inputs, outputs = policy_features()
     change(inputs)
     config = GHCBCConfig(**{**TINY, "input_features": inputs, "output_features": outputs})
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(GHCBCConfigError, match=message):
         GHCBCPolicy(config)
 
 
@@ -309,7 +314,7 @@ def test_other_datasets_single_image_and_state_only():
 
 def test_cpu_preset():
     inputs, outputs = policy_features()
-    config = GHCBCConfig.cpu_preset(input_features=inputs, output_features=outputs)
+    config = GHCBCConfig(**PRESETS["cpu"], input_features=inputs, output_features=outputs)
     assert config.vision_backbone == "resnet18" and config.history_vision_mode == "cached"
     assert (config.pretrained_backbone_weights, config.backbone_norm) == (None, "group_norm")
     assert config.chunk_size == 20 and config.history_length == 20
@@ -335,5 +340,5 @@ def test_free_bits_leave_small_kl_unpenalised(tiny_dataset):
         policy.forward(batch)[0].backward()
         grads.append(policy.model.latent_output_proj.weight.grad.clone())
     torch.testing.assert_close(grads[0], grads[1])
-    with pytest.raises(ValueError, match="kl_free_nats"):
+    with pytest.raises(GHCBCConfigError, match="kl_free_nats"):
         dataset_config(tiny_dataset, kl_free_nats=-1.0)

@@ -6,6 +6,9 @@ this command computes the same values for any other dataset (e.g. one recorded w
 `lerobot-record` on a real robot) and writes a new dataset with LeRobot's
 `dataset_tools.add_features`, atomically, next to the source. The source is never modified.
 
+A dataset annotated by an earlier release (keys `ghcbc.*`) is converted instead: its annotations
+are copied, values unchanged, under today's `observation.ghcbc.*` names (`constants.ANNOTATION_KEYS`).
+
 Layouts handled (the command prints the `lerobot-train` flags that match what it wrote):
 - no EE pose feature: only the joint reference is written (train with `--policy.pose_input=joint`);
 - the state *is* the EE pose (`--ee-pose-key` equal to `--state-key`): both references are written;
@@ -21,11 +24,12 @@ import numpy as np
 
 from lerobot_ghcbc.constants import (
     ACTION,
+    ANNOTATION_INFO,
+    ANNOTATION_KEYS,
+    LEGACY_ANNOTATION_KEYS,
     OBS_EE_POSE,
     OBS_STATE,
-    REFERENCE_EE_POSE,
-    REFERENCE_STATE,
-    STEPS_SINCE_TOGGLE,
+    RECORDING_INFO,
 )
 from lerobot_ghcbc.datasets.features import annotate_episode, write_annotation_info
 from lerobot_ghcbc.datasets.storage import (
@@ -34,14 +38,18 @@ from lerobot_ghcbc.datasets.storage import (
     check_output_root,
 )
 from lerobot_ghcbc.errors import HelpFormatter, UsageError, fail
-from lerobot_ghcbc.segments import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, toggle_steps
+from lerobot_ghcbc.segments import (
+    DEFAULT_CLOSE_THRESHOLD,
+    DEFAULT_OPEN_THRESHOLD,
+    read_annotation_info,
+    toggle_steps,
+)
 from lerobot_ghcbc.world import GRIPPER_INDEX
 
 PROG = "lerobot-ghcbc-annotate"
 AUTO = "auto"
 NONE = "none"
 OUTPUT_SUFFIX = "_ghcbc"  # default --output-root: <root>_ghcbc beside the source
-ANNOTATION_KEYS = (REFERENCE_STATE, REFERENCE_EE_POSE, STEPS_SINCE_TOGGLE)
 
 
 @dataclass
@@ -162,7 +170,9 @@ def _low_dim_columns(dataset, keys: AnnotationKeys) -> dict[str, np.ndarray]:
 
 
 def count_toggles(
-    dataset, keys: AnnotationKeys, thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD)
+    dataset,
+    keys: AnnotationKeys,
+    thresholds: tuple[float, float] = (DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD),
 ) -> tuple[int, float, float]:
     """Gripper toggles over all episodes, and the command's min and max (to explain zero toggles)."""
     columns = _low_dim_columns(dataset, keys)
@@ -219,6 +229,8 @@ def write_annotated(
             f"--root {dataset.root} already holds the GHCBC annotations {present}; expected a dataset "
             "without them (train on this one directly)"
         )
+    if legacy_keys(dataset.meta.features):
+        return convert_legacy(dataset, output_root, output_repo_id, overwrite)
     annotations = compute_annotations(dataset, thresholds=thresholds, **keys)
     new_features = {
         key: (values, {"dtype": "float32", "shape": (values.shape[1],), "names": None})
@@ -231,7 +243,52 @@ def write_annotated(
         for key, values in annotations.items():
             stats[key] = get_feature_stats(values, axis=0, keepdims=False)
         write_stats(stats, staging)
-        write_annotation_info(staging, int(resolve_keys(dataset.meta.features, **keys).gripper_index), thresholds)
+        write_annotation_info(
+            staging, int(resolve_keys(dataset.meta.features, **keys).gripper_index), thresholds
+        )
+    return output_root
+
+
+def legacy_keys(features: dict) -> list[str]:
+    """The annotation keys of an earlier release (``ghcbc.*``) among a dataset's ``features``."""
+    return sorted(set(LEGACY_ANNOTATION_KEYS) & set(features))
+
+
+def convert_legacy(dataset, output_root: Path, output_repo_id: str, overwrite: bool) -> Path:
+    """`dataset` with its ``ghcbc.*`` annotations renamed to ``observation.ghcbc.*`` (values and
+    statistics unchanged), written atomically to `output_root` with our side files."""
+    import shutil
+
+    from lerobot.datasets.compute_stats import get_feature_stats
+    from lerobot.datasets.dataset_tools import modify_features
+    from lerobot.datasets.io_utils import load_stats, write_stats
+
+    from lerobot_ghcbc.datasets.storage import no_per_episode_bars
+
+    old = legacy_keys(dataset.meta.features)
+    columns = dataset.hf_dataset.select_columns(["index", *old]).with_format("numpy")[:]
+    if not np.array_equal(columns["index"], np.arange(len(columns["index"]))):
+        raise ValueError("Dataset frames are not stored in index order; cannot convert the annotations")
+    renamed = {
+        LEGACY_ANNOTATION_KEYS[key]: (
+            np.asarray(np.stack(columns[key]), dtype=np.float32).reshape(len(columns["index"]), -1),
+            {**dataset.meta.features[key], "names": None},
+        )
+        for key in old
+    }
+    source_stats = dataset.meta.stats or {}
+    with atomic_output_dir(output_root, overwrite, "--output-root") as staging, no_per_episode_bars():
+        modify_features(
+            dataset, add_features=renamed, remove_features=old, output_dir=staging, repo_id=output_repo_id
+        )
+        stats = {k: v for k, v in (load_stats(staging) or {}).items() if k not in old}
+        for key in old:  # the source's statistics, or (a dataset written without them) computed
+            new = LEGACY_ANNOTATION_KEYS[key]
+            stats[new] = source_stats.get(key) or get_feature_stats(renamed[new][0], axis=0, keepdims=False)
+        write_stats(stats, staging)
+        for side_file in (ANNOTATION_INFO, RECORDING_INFO):  # LeRobot's tools copy only their own files
+            if (Path(dataset.root) / side_file).is_file():
+                shutil.copy2(Path(dataset.root) / side_file, staging / side_file)
     return output_root
 
 
@@ -341,6 +398,12 @@ def main(argv: list[str] | None = None) -> int:
             dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
         )
         thresholds = (args.gripper_close_threshold, args.gripper_open_threshold)
+        if converting := bool(legacy_keys(dataset.meta.features)):  # segmented already: keep its thresholds
+            info = read_annotation_info(root) or {}
+            thresholds = (
+                info.get("gripper_close_threshold", DEFAULT_CLOSE_THRESHOLD),
+                info.get("gripper_open_threshold", DEFAULT_OPEN_THRESHOLD),
+            )
         if not 0 <= thresholds[1] <= thresholds[0] <= 1:
             raise UsageError(
                 f"--gripper-open-threshold {thresholds[1]} / --gripper-close-threshold {thresholds[0]}: "
@@ -352,10 +415,13 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as e:  # OSError: e.g. a read-only or full --output-root disk
         return fail(PROG, e)
     toggles, low, high = count_toggles(dataset, keys, thresholds)
-    print(
-        f"Wrote the annotated dataset to {out} ({toggles} gripper toggles on {keys.action_key}[{keys.gripper_index}])"
-    )
-    if toggles == 0:
+    if converting:
+        print(f"Converted the GHCBC annotations of {root} to {', '.join(ANNOTATION_KEYS)} in {out}")
+    else:
+        print(
+            f"Wrote the annotated dataset to {out} ({toggles} gripper toggles on {keys.action_key}[{keys.gripper_index}])"
+        )
+    if toggles == 0 and not converting:
         print(
             f"note: no gripper toggle found: {keys.action_key}[{keys.gripper_index}] spans [{low:.3g}, {high:.3g}], "
             f"the toggles need a command above {thresholds[0]} / below {thresholds[1]}; "

@@ -74,13 +74,3 @@ def annotate_episode(
     """
     out = segment_annotations(action[:, gripper_index], state, ee_pose, *thresholds)
     return {key: np.asarray(value, dtype=np.float32) for key, value in out.items()}
-
-
-def action_space_of(action_names: list[str] | tuple[str, ...] | None) -> str | None:
-    """The action space whose channel names are `action_names` (a dataset's `action` names), or None."""
-    if action_names is None:
-        return None
-    for space, names in ACTION_NAMES.items():
-        if tuple(action_names) == tuple(names):
-            return space
-    return None

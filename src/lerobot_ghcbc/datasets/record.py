@@ -25,6 +25,7 @@ from lerobot_ghcbc.constants import (
     OBS_EE_POSE,
     OBS_STATE,
     OBS_WRIST_IMAGE,
+    RECORDING_INFO,
     TASKS,
     WRIST_CAMERA,
 )
@@ -46,8 +47,6 @@ from lerobot_ghcbc.world import GRIPPER_INDEX, WRIST_IMAGE_SIZE, check_choice
 IMAGE_MODES = ("video", "png")
 # AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
 DEFAULT_VCODEC = "libsvtav1"
-# Sidecar with the provenance of a recording (seeds kept and skipped); LeRobot ignores unknown meta files.
-RECORDING_INFO = "meta/ghcbc_recording.json"
 
 
 @dataclass

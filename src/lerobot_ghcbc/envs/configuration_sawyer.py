@@ -10,10 +10,11 @@ from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 
 from lerobot_ghcbc.constants import ACTION, ENV_TYPE, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, WRIST_CAMERA
+from lerobot_ghcbc.envs.checkpoint_fit import check_cli_checkpoint
 from lerobot_ghcbc.envs.outcomes import OUTCOMES_FILE
 from lerobot_ghcbc.envs.perturbations import check_image_size, check_world_options
 from lerobot_ghcbc.envs.registration import gym_id, register_gym_ids
-from lerobot_ghcbc.errors import surface_config_errors
+from lerobot_ghcbc.errors import config_errors
 from lerobot_ghcbc.world import (
     ACTION_DIM,
     ACTION_SPACES,
@@ -61,8 +62,10 @@ class SawyerEnvConfig(EnvConfig):
         outcome_log: where each episode's outcome (``success`` or its failure category) goes, one JSON
             line per episode: ``auto`` (``<--output_dir>/outcomes.jsonl`` under ``lerobot-eval
             --policy.path=... --output_dir=...``, else nowhere), ``off``, or a file path.
-        check_checkpoint: under ``lerobot-eval --policy.path=CKPT``, stop before the first episode
-            when CKPT was trained for another action space or image size (and warn for another task).
+        check_checkpoint: under ``lerobot-eval --policy.path=CKPT``, refuse the command line (while
+            LeRobot parses it, so before the policy or any env exists) when CKPT was trained for
+            another action space or image size, and warn for another task
+            (:mod:`lerobot_ghcbc.envs.checkpoint_fit`).
     """
 
     task: str | None = "sort"
@@ -95,7 +98,7 @@ class SawyerEnvConfig(EnvConfig):
         }
     )
 
-    @surface_config_errors("env")
+    @config_errors("env")
     def __post_init__(self) -> None:
         check_choice("env.task", self.task, TASKS)
         check_choice("env.action_space", self.action_space, ACTION_SPACES)
@@ -117,6 +120,10 @@ class SawyerEnvConfig(EnvConfig):
         )
         # The features follow the image size, so LeRobot builds (and checks) policies for what is rendered.
         self.features[WRIST_CAMERA] = PolicyFeature(type=FeatureType.VISUAL, shape=(*size, 3))
+        if self.check_checkpoint:
+            # At parse time, the one point where an error is a line of lerobot-eval's output rather
+            # than a traceback; the fields are final here.
+            check_cli_checkpoint(self)
 
     @property
     def image_size(self) -> tuple[int, int]:
@@ -163,17 +170,13 @@ class SawyerEnvConfig(EnvConfig):
     ) -> dict[str, dict[int, gym.vector.VectorEnv]]:
         """``{ENV_TYPE: {0: VectorEnv}}`` like the stock method, with a picklable env factory.
 
-        Before any env exists: checks the checkpoint on lerobot-eval's command line against this env
-        (``check_checkpoint``) and starts a fresh outcome log (``outcome_log``).
+        Before any env exists: starts a fresh outcome log (``outcome_log``). The checkpoint on
+        lerobot-eval's command line was checked against this env when the config was parsed.
         """
         from functools import partial
 
         from gymnasium.vector import AutoresetMode
 
-        if self.check_checkpoint:
-            from lerobot_ghcbc.evaluation.compatibility import check_cli_checkpoint
-
-            check_cli_checkpoint(self)
         kwargs = dict(self.gym_kwargs)
         log = self.resolved_outcome_log()
         if log is not None:

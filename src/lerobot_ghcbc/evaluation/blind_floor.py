@@ -20,13 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from lerobot_ghcbc.constants import ACTION
-from lerobot_ghcbc.datasets.features import action_space_of
-from lerobot_ghcbc.datasets.record import RECORDING_INFO
+from lerobot_ghcbc.constants import ACTION, RECORDING_INFO
 from lerobot_ghcbc.envs.outcomes import SUCCESS
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.evaluation.failures import count
-from lerobot_ghcbc.world import TASKS, check_choice
+from lerobot_ghcbc.world import TASKS, action_space_of, check_choice
 
 logger = logging.getLogger(__name__)
 QUAT = slice(3, 7)  # the quaternion channels of an ee_pose action

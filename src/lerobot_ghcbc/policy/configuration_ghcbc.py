@@ -1,7 +1,8 @@
 """GHCBCConfig: the policy's configuration, registered in LeRobot as ``--policy.type=ghcbc``.
 
 Importing this module must stay light (lerobot and torch only): LeRobot imports the plugin in
-every CLI. It also registers the processor step that normalises the reference poses.
+every CLI. The module is the dataclass and the validation of its values; what reads a dataset's
+files lives in :mod:`lerobot_ghcbc.policy.training_dataset`.
 """
 
 from dataclasses import dataclass, field
@@ -14,17 +15,17 @@ from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
 from lerobot_ghcbc.constants import (
     ACTION,
+    ANNOTATION_KEYS,
+    LEGACY_ANNOTATION_KEYS,
     OBS_EE_POSE,
     OBS_STATE,
     REFERENCE_EE_POSE,
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
 )
-from lerobot_ghcbc.errors import surface_config_errors
-from lerobot_ghcbc.policy import processor_steps  # noqa: F401  (registers the reference normaliser)
+from lerobot_ghcbc.errors import config_errors
 from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS, resolve_norm
 from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
-from lerobot_ghcbc.segments import read_annotation_info
 
 POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
 LATENTS = ("cvae", "none", "hcbc_actions", "hcbc_actions_images")
@@ -49,6 +50,8 @@ SUPPORTED_BACKBONES = (
 THRESHOLD_FIELDS = {"open_threshold": "gripper_open_threshold", "close_threshold": "gripper_close_threshold"}
 # Backbones downsample by 32: smaller images leave an empty feature map.
 MIN_IMAGE_SIDE = 32
+ANNOTATION_FIELDS = ("reference_state_key", "reference_ee_pose_key", "steps_since_toggle_key")
+
 
 @PreTrainedConfig.register_subclass("ghcbc")
 @dataclass
@@ -63,7 +66,9 @@ class GHCBCConfig(PreTrainedConfig):
             ``pose_input`` does not use it.
         gripper_index: channel of the gripper in the state, the EE pose and the action (7).
         reference_state_key, reference_ee_pose_key, steps_since_toggle_key: per-frame annotations
-            written by the recorder / ``lerobot-ghcbc-annotate`` (a_ref, p_ref, t − tau − 1).
+            written by the recorder / ``lerobot-ghcbc-annotate`` (a_ref, p_ref, t − tau − 1), read
+            in training only (inference computes the references online). A config.json of an
+            earlier release names them ``ghcbc.*``; they are read as today's ``observation.ghcbc.*``.
         resize_shape: optional (H, W) resize of the image inside the policy (None: native size).
         action_feature_names: the dataset's action channel names, filled in by LeRobot's
             make_policy and saved in config.json, so ``lerobot-eval`` can tell an EE-pose
@@ -186,9 +191,11 @@ class GHCBCConfig(PreTrainedConfig):
     optimizer_lr_backbone: float = 1e-5
     scheduler: str = "constant"
 
-    @surface_config_errors("policy", aliases=THRESHOLD_FIELDS)
+    @config_errors("policy", aliases=THRESHOLD_FIELDS)
     def __post_init__(self) -> None:
         super().__post_init__()
+        for name in ANNOTATION_FIELDS:  # checkpoints written before the rename name the old keys
+            setattr(self, name, LEGACY_ANNOTATION_KEYS.get(getattr(self, name), getattr(self, name)))
         for name, allowed in (
             ("pose_input", POSE_INPUTS),
             ("latent", LATENTS),
@@ -254,13 +261,13 @@ class GHCBCConfig(PreTrainedConfig):
         if self.vision_backbone == "small_cnn" and self.pretrained_backbone_weights == "DEFAULT":
             self.pretrained_backbone_weights = None  # it has no pretrained weights: DEFAULT is none
         self.backbone_norm = resolve_norm(self.backbone_norm, self.pretrained_backbone_weights)
+        if not self.input_features:
+            # A fresh config, as lerobot-train parses it: its features will come from the dataset
+            # after parsing, where an error would end in a traceback. So the dataset the command
+            # line names is checked now (a no-op without one); the reading is the policy side's.
+            from lerobot_ghcbc.policy.training_dataset import check_command_line_dataset
 
-    @classmethod
-    def cpu_preset(cls, **overrides: Any) -> "GHCBCConfig":
-        """A small GHCBC for CPU training (``lerobot_ghcbc.presets.CPU_PRESET``); paper rules unchanged."""
-        from lerobot_ghcbc.presets import CPU_PRESET  # presets is the one table of sizes
-
-        return cls(**{**CPU_PRESET, **overrides})
+            check_command_line_dataset(self)
 
     # -- derived properties ------------------------------------------------------------------
 
@@ -346,7 +353,7 @@ class GHCBCConfig(PreTrainedConfig):
             decay_lr=self.optimizer_lr * COSINE_FINAL_LR_FRACTION,
         )
 
-    @surface_config_errors("policy")
+    @config_errors("policy")
     def validate_features(self) -> None:
         """Check the configured keys against ``input_features`` / ``output_features``."""
         available = sorted(self.input_features)
@@ -378,6 +385,11 @@ class GHCBCConfig(PreTrainedConfig):
                     f"{field_name}={key!r} is not among the dataset's inputs {available}; set "
                     f"--policy.{field_name} (pose_input={self.pose_input!r})."
                 )
+            if key in {*ANNOTATION_KEYS, *(getattr(self, name) for name in ANNOTATION_FIELDS)}:
+                raise ValueError(
+                    f"{field_name}={key!r} is a GHCBC annotation, not a pose; set --policy.{field_name} "
+                    f"to the pose feature (default {OBS_STATE!r} / {OBS_EE_POSE!r})."
+                )
             self._check_gripper_index(field_name, key, feature)
         self._check_gripper_index("action", ACTION, self.action_feature)
 
@@ -386,12 +398,26 @@ class GHCBCConfig(PreTrainedConfig):
         keys = [self.reference_state_key, self.reference_ee_pose_key] if self.pose_input == "gcbc" else []
         return [*keys, self.steps_since_toggle_key] if self.uses_history else keys
 
-    @surface_config_errors("policy")
-    def check_dataset_annotations(self, dataset_features: dict[str, Any], root: str | None) -> None:
-        """Before training: the dataset carries :meth:`annotation_keys` (else say how to add them)."""
-        info = read_annotation_info(root)
-        if info is not None and self.annotation_keys():
-            recorded = (info.get("gripper_close_threshold"), info.get("gripper_open_threshold"))
+    @config_errors("policy")
+    def check_dataset_annotations(
+        self, dataset_features: dict[str, Any], annotation_info: dict | None, root: str | None
+    ) -> None:
+        """Before training: the dataset at ``root`` (its ``meta/info.json`` features and the
+        segmentation its annotations record, ``meta/ghcbc_annotations.json``, or None) carries
+        :meth:`annotation_keys`, segmented as this config segments inference."""
+        root = root or "<dataset root>"
+        legacy = sorted(set(LEGACY_ANNOTATION_KEYS) & set(dataset_features))
+        if legacy and self.annotation_keys():
+            raise ValueError(
+                f"the dataset at {root} carries the GHCBC annotations under their earlier names {legacy}; "
+                f"convert it once with `lerobot-ghcbc-annotate --root {root} --output-root {root}_ghcbc` "
+                f"(it renames them to {list(ANNOTATION_KEYS)}), then train with --dataset.root={root}_ghcbc."
+            )
+        if annotation_info is not None and self.annotation_keys():
+            recorded = (
+                annotation_info.get("gripper_close_threshold"),
+                annotation_info.get("gripper_open_threshold"),
+            )
             if recorded != (self.gripper_close_threshold, self.gripper_open_threshold):
                 raise ValueError(
                     f"gripper_close_threshold={self.gripper_close_threshold}, gripper_open_threshold="
@@ -403,7 +429,6 @@ class GHCBCConfig(PreTrainedConfig):
                 )
         missing = [key for key in self.annotation_keys() if key not in dataset_features]
         if missing:
-            root = root or "<dataset root>"
             raise ValueError(
                 f"the dataset at {root} lacks the GHCBC annotations {missing} (pose_input={self.pose_input!r}, "
                 f"latent={self.latent!r}); run `lerobot-ghcbc-annotate --root {root}` once (it writes "
@@ -418,10 +443,13 @@ class GHCBCConfig(PreTrainedConfig):
             )
 
     def reference_features(self) -> dict[str, tuple[str, PolicyFeature]]:
-        """Annotation key -> (pose key whose statistics normalise it, its feature)."""
+        """Reference annotation key -> (the pose key whose statistics normalise it, that pose's
+        feature): a_ref is subtracted from a_t, so both must be normalised identically."""
         pairs = {}
-        if self.uses_state and self.state_key in self.input_features:
-            pairs[self.reference_state_key] = (self.state_key, self.input_features[self.state_key])
-        if self.uses_ee_pose and self.ee_pose_key in self.input_features:
-            pairs[self.reference_ee_pose_key] = (self.ee_pose_key, self.input_features[self.ee_pose_key])
+        for reference, pose in (
+            (self.reference_state_key, self.state_key),
+            (self.reference_ee_pose_key, self.ee_pose_key),
+        ):
+            if pose is not None and pose in self.input_features:
+                pairs[reference] = (pose, self.input_features[pose])
         return pairs

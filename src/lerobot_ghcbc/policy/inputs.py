@@ -13,7 +13,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from lerobot_ghcbc.constants import ACTION
+from lerobot_ghcbc.constants import ACTION, LEGACY_ANNOTATION_KEYS
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.feature_cache import VisionFeatureCache
 from lerobot_ghcbc.policy.history import HistoryBuffer, history_valid_mask
@@ -48,6 +48,12 @@ def gc_inputs(
 def check_annotations(config: GHCBCConfig, batch: dict[str, Tensor]) -> None:
     """The recorder's / annotator's per-frame keys that this configuration trains on."""
     missing = [key for key in config.annotation_keys() if key not in batch]
+    if legacy := sorted(set(LEGACY_ANNOTATION_KEYS) & set(batch)):
+        raise ValueError(
+            f"The training batch carries the GHCBC annotations under their earlier names {legacy}; "
+            "convert the dataset once with `lerobot-ghcbc-annotate --root <dataset root> --output-root "
+            "<new root>` (it renames them to observation.ghcbc.*), then train on the new root."
+        )
     if missing:
         raise ValueError(
             f"The training batch lacks the GHCBC annotations {missing} (pose_input={config.pose_input!r}, "
@@ -87,8 +93,8 @@ def training_inputs(
             config,
             state,
             ee_pose,
-            batch.get(config.reference_state_key),
-            batch.get(config.reference_ee_pose_key),
+            _current_annotation(batch.get(config.reference_state_key)),
+            _current_annotation(batch.get(config.reference_ee_pose_key)),
         ),
         "state": state,
     }
@@ -103,7 +109,10 @@ def training_inputs(
     history_is_pad = actions_is_pad[:, :k]
     if windowed:
         history_is_pad = history_is_pad | batch[f"{config.resolved_image_key}_is_pad"][:, :k]
-    valid = history_valid_mask(batch[config.steps_since_toggle_key], history_is_pad, k)  # (B, k)
+    # (B,), (B, 1), or windowed (B, k+1) in exact mode: the last entry is the current frame's.
+    steps = batch[config.steps_since_toggle_key]
+    steps_since_toggle = steps.reshape(steps.shape[0], -1)[:, -1]  # (B,)
+    valid = history_valid_mask(steps_since_toggle, history_is_pad, k)  # (B, k)
     inputs["history_valid"] = valid
     inputs["history_actions"] = actions[:, :k] * valid.unsqueeze(-1)  # (B, k, A)
     if not config.uses_history_images:
@@ -170,6 +179,14 @@ def _current(pose: Tensor | None, windowed: bool) -> Tensor | None:
     if pose is None or not windowed:
         return pose
     return pose[:, -1]
+
+
+def _current_annotation(annotation: Tensor | None) -> Tensor | None:
+    """The current frame of a reference pose, (B, D) or (B, k+1, D) -> (B, D): annotations are
+    ``observation.*`` features, so exact history mode loads them with the frame window too."""
+    if annotation is None or annotation.dim() < 3:
+        return annotation
+    return annotation[:, -1]
 
 
 def _batched(pose: Tensor | None) -> Tensor | None:

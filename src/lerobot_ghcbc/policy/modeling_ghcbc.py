@@ -38,6 +38,8 @@ from lerobot_ghcbc.policy.inputs import ModelInputs, current_poses, inference_in
 from lerobot_ghcbc.policy.latent_encoder import cls_output
 from lerobot_ghcbc.policy.normalization import gripper_denormalisation
 from lerobot_ghcbc.policy.pose_vectors import pose_vector_dim
+from lerobot_ghcbc.policy.processor_ghcbc import legacy_steps  # noqa: F401  (loads old checkpoints' pipelines)
+from lerobot_ghcbc.policy.training_dataset import check_training_dataset
 
 PAPER_CARD_TEXT = (
     "This is a **GHCBC** policy: geometrically and historically constrained behavior cloning from "
@@ -84,8 +86,7 @@ class GHCBCPolicy(PreTrainedPolicy):
         super().__init__(config)
         config.validate_features()
         if getattr(dataset_meta, "features", None) is not None:  # training: fail before the first step
-            root = getattr(dataset_meta, "root", None)
-            config.check_dataset_annotations(dataset_meta.features, None if root is None else str(root))
+            check_training_dataset(config, dataset_meta.features, getattr(dataset_meta, "root", None))
         self.config = config
         self.model = GHCBC(config)
 

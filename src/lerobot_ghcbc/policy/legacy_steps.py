@@ -1,0 +1,30 @@
+"""Processor steps that only old checkpoints' ``policy_preprocessor.json`` name, kept loadable.
+
+Until the annotations became ``observation.ghcbc.*`` features, a GHCBC preprocessor ended with
+``ghcbc_reference_normalizer``: a ``NormalizerProcessorStep`` that normalised the reference poses
+carried as complementary data. Today's pipelines normalise them in LeRobot's own normaliser
+(:mod:`lerobot_ghcbc.policy.processor_ghcbc`), and inference never receives references (the policy
+computes them online), so the old step is a pass-through: it keeps its saved configuration and
+statistics (``from_pretrained`` loads both) and changes nothing.
+"""
+
+from dataclasses import dataclass
+
+from lerobot.configs.types import PipelineFeatureType, PolicyFeature
+from lerobot.processor import EnvTransition, NormalizerProcessorStep, ProcessorStepRegistry
+
+LEGACY_REFERENCE_NORMALIZER = "ghcbc_reference_normalizer"
+
+
+@dataclass
+@ProcessorStepRegistry.register(name=LEGACY_REFERENCE_NORMALIZER)
+class ReferencePoseNormalizerStep(NormalizerProcessorStep):
+    """The reference normaliser of checkpoints written before the rename; a no-op (see the module)."""
+
+    def __call__(self, transition: EnvTransition) -> EnvTransition:
+        return transition
+
+    def transform_features(
+        self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]
+    ) -> dict[PipelineFeatureType, dict[str, PolicyFeature]]:
+        return features
