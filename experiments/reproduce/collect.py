@@ -34,6 +34,7 @@ from experiments.reproduce.evaluate import evaluations
 from experiments.reproduce.results import (
     markdown_table,
     plot_curves,
+    plot_headline,
     repo_relative,
     repo_relative_text,
     summarise,
@@ -251,6 +252,6 @@ def stage_collect(a: Args) -> None:
     summary = repo_relative(summary, REPO)  # entries carried over from older collects included
     write_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
     write_atomic(a.results_dir / "table.md", markdown_table(summary))
-    for p in plot_curves(summary, a.results_dir):
+    for p in [*plot_curves(summary, a.results_dir), plot_headline(summary, a.results_dir)]:
         print(f"[collect] wrote {p}")
     print(markdown_table(summary))

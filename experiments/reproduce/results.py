@@ -382,7 +382,8 @@ def blind_floor_of(summary: dict[str, Any], task: str) -> dict[str, Any] | None:
 
 
 def markdown_table(summary: dict[str, Any]) -> str:
-    """Markdown tables for the README.
+    """results/table.md: every table below, in this order. The README's headline table and
+    docs/results.md's tables are the same functions' output (`python -m experiments.docs`).
 
     1. Headline: GHCBC vs ACT and row 1 per task on the test seeds (checkpoint chosen on validation
        seeds), the gap to the stronger baseline, the final checkpoint, z = 0, the blind floor, and
@@ -391,6 +392,16 @@ def markdown_table(summary: dict[str, Any]) -> str:
     3. Failure categories behind each test number.
     4. The full listing, one line per task and policy/row.
     """
+    parts = (headline_table, ablation_table, failures_table, listing_table)
+    return "".join(part(summary) for part in parts)
+
+
+def _lines(out: list[str]) -> str:
+    return "".join(f"{line}\n" for line in out)
+
+
+def headline_table(summary: dict[str, Any]) -> str:
+    """GHCBC against ACT and row 1 per task (test seeds), with the mean gaps below; "" without both."""
     out: list[str] = []
     head = [t for t in summary if "ghcbc" in summary[t] and any(b in summary[t] for b in BASELINES)]
     if head:
@@ -436,6 +447,12 @@ def markdown_table(summary: dict[str, Any]) -> str:
             else:
                 out.append(f"Mean GHCBC − stronger baseline, {label}: n/a (no test results yet).")
         out.append("")
+    return _lines(out)
+
+
+def ablation_table(summary: dict[str, Any]) -> str:
+    """The sorting ablation (paper Table 2) on the test seeds; "" without ablation rows."""
+    out: list[str] = []
     rows = summary.get("sort", {})
     ablation = [n for n in ROW_LAYOUT if n in rows and n.startswith("row") and n != "row1"]
     if ablation:
@@ -460,6 +477,12 @@ def markdown_table(summary: dict[str, Any]) -> str:
                 f"{_fmt(paper_number('sort', n))} |"
             )
         out.append("")
+    return _lines(out)
+
+
+def failures_table(summary: dict[str, Any]) -> str:
+    """Failure categories behind each reported number, and the blind floor's."""
+    out: list[str] = []
     failing = [(t, n, r) for t, es in summary.items() for n, r in es.items() if r.get("failures_from")]
     floors = [(t, blind_floor_of(summary, t)) for t in summary if blind_floor_of(summary, t)]
     if failing or floors:
@@ -479,7 +502,12 @@ def markdown_table(summary: dict[str, Any]) -> str:
             for t, f in floors
         ]
         out.append("")
-    out += [
+    return _lines(out)
+
+
+def listing_table(summary: dict[str, Any]) -> str:
+    """One line per task and policy/row: test, validation, plateau, training hours, setup."""
+    out = [
         "| task | policy / row | test best % (95% CI) | test final % (95% CI) | val best % (95% CI) | best step "
         "| val final % | final step | val episodes | plateau | train h | steps | batch | demos | image | backbone |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -497,7 +525,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
                 f"{'n/a' if hours is None else f'{hours:.2f}'} | {r['train_steps']} | {r['batch_size']} | "
                 f"{r['n_demos']} | {image} | {r.get('backbone') or 'n/a'} |"
             )
-    return "\n".join(out) + "\n"
+    return _lines(out)
 
 
 # --------------------------------------------------------------------------------------- plots
@@ -584,6 +612,53 @@ def plot_curves(summary: dict[str, Any], out_dir: Path) -> list[Path]:
         plt.close(fig)
         written.append(path)
     return written
+
+
+def plot_headline(summary: dict[str, Any], out_dir: Path) -> Path:
+    """results/headline.png: the headline table as bars, per task GHCBC, ACT and row 1 on the test
+    seeds (checkpoint chosen on validation) with 95 % Wilson intervals, the final checkpoints as
+    diamonds, the blind floor (grey dashes) and the paper's GHCBC / ACT (dotted)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [t for t in summary if "ghcbc" in summary[t]]
+    fig, ax = plt.subplots(figsize=(8, 3.6), dpi=120)
+    width = 0.26
+    colours = {"ghcbc": "C0", "act": "C1", "row1": "C2"}
+    for i, name in enumerate(HEADLINE):
+        for x, task in enumerate(tasks):
+            best, final = result_of(summary[task].get(name)), result_of(summary[task].get(name), "final")
+            if not best:
+                continue
+            pos = x + (i - 1) * width
+            lo, hi = best["ci95"]
+            ax.bar(pos, best["pc_success"], width * 0.9, color=colours[name], label=LABELS[name] if x == 0 else None)
+            ax.errorbar(pos, best["pc_success"], yerr=[[best["pc_success"] - lo], [hi - best["pc_success"]]],
+                        color="k", lw=1, capsize=3)  # fmt: skip
+            if final:
+                ax.plot(pos, final["pc_success"], "D", color="w", mec="k", ms=5,
+                        label="final checkpoint" if x == 0 and i == 0 else None)  # fmt: skip
+    for x, task in enumerate(tasks):
+        if (floor := blind_floor_of(summary, task)) is not None:
+            ax.hlines(floor["pc_success"], x - 0.45, x + 0.45, colors="0.4", linestyles="--",
+                      label="blind floor" if x == 0 else None, zorder=3)  # fmt: skip
+        for name, ls in (("ghcbc", ":"), ("act", "-.")):
+            if (paper := paper_number(task, name)) is not None:
+                ax.hlines(paper, x - 0.45, x + 0.45, colors=colours[name], linestyles=ls, lw=1.2,
+                          label=f"paper {LABELS[name]}" if x == 0 else None, zorder=3)  # fmt: skip
+    ax.set_xticks(range(len(tasks)), tasks)
+    ax.set_ylabel("test success (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title("Test seeds, checkpoint chosen on validation seeds (95 % Wilson intervals)", fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    path = out_dir / "headline.png"
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
+    return path
 
 
 def write_atomic(path: Path, text: str) -> None:

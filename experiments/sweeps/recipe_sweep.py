@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 from experiments.reproduce.results import wilson_interval, write_atomic
+from experiments.sweeps.recipe_table import BUDGET_MIN, TARGET, markdown
 from lerobot_ghcbc.datasets.video import best_video_backend
 from lerobot_ghcbc.presets import PRESETS
 
@@ -39,8 +40,6 @@ DATA = REPO / "data"
 TASK = "push_button"
 EVAL_SEED = 100_000
 EVAL_EPISODES = 20
-BUDGET_MIN = 20.0
-TARGET = 80.0
 N_CHECKPOINTS = 4
 
 # name -> what differs from the sweep's base, the `cpu_small_cnn` preset (small CNN with GroupNorm,
@@ -289,30 +288,6 @@ def collect() -> Path:
     write_atomic(REPO / "results" / "recipe.md", markdown(entries))
     plot(entries, REPO / "results" / "recipe.png")
     return path
-
-
-def markdown(entries: list[dict]) -> str:
-    """One row per variant: the curve, CPU-minutes to 80 %, success at the 20-minute budget."""
-    rows = [
-        "| variant | policy | steps | s/step | success % by checkpoint (step: %) | best % (95 % CI) | CPU-min to 80 % | CPU-min trained (% at 20 min) |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for e in entries:
-        curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in e["curve"])
-        to_80 = "not reached" if e["cpu_minutes_to_80"] is None else f"{e['cpu_minutes_to_80']:.1f}"
-        covered = e["budget_covered_minutes"]
-        at_budget = (
-            f"{covered:.1f} ({e['success_at_budget']:.0f} %)"
-            if covered is not None and covered >= BUDGET_MIN and e["success_at_budget"] is not None
-            else f"{covered:.1f} (budget not reached)" if covered is not None else "n/a"
-        )
-        best = max(e["curve"], key=lambda p: (p["pc_success"], -p["step"]))
-        best_cell = f"{best['pc_success']:.0f} ({best['ci95'][0]:.0f}-{best['ci95'][1]:.0f}) at {best['step']}"
-        rows.append(
-            f"| {e['name']} | {e['policy']} | {e['steps']} | {e['seconds_per_step'] or 'n/a'} | {curve} "
-            f"| {best_cell} | {to_80} | {at_budget} |"
-        )
-    return "\n".join(rows) + "\n"
 
 
 def plot(entries: list[dict], path: Path) -> None:

@@ -1,0 +1,281 @@
+"""Regenerate every results table in README.md and docs/ (and the tables under results/) from the
+committed JSON in results/.
+
+    python -m experiments.docs            # rewrite the generated blocks and tables, draw results/headline.png
+    python -m experiments.docs --check    # exit 1, naming the files, if any differs from the JSON
+
+In a Markdown file a generated table sits between two marker lines,
+
+    <!-- generated:NAME from results/X.json by `python -m experiments.docs`; edit the JSON, not this -->
+    ...
+    <!-- /generated -->
+
+and everything outside the markers is hand-written prose. The tables are rendered by the same
+functions that write results/table.md, recipe.md, robustness.md (`experiments.reproduce.results`,
+`experiments.sweeps.recipe_table`, `lerobot_ghcbc.evaluation.robustness`), so a table in the README
+can never drift from its results/ file. Deterministic and without plotting unless asked, so
+`tests/experiments/test_docs.py` can compare the committed files with what this produces.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.reproduce import results as res
+from experiments.sweeps import recipe_table
+
+REPO = Path(__file__).resolve().parents[1]
+COMMAND = "python -m experiments.docs"
+BLOCK = re.compile(r"<!-- generated:(?P<name>[\w.-]+)[^\n]*-->\n(?P<body>.*?)<!-- /generated -->", re.DOTALL)
+
+# The experiment folders whose summary.json holds one run each (results/<name>/).
+EXPERIMENTS = ("basketball_frozen_batch_norm", "sort_frozen_batch_norm", "sort_carry040")
+
+
+def load(rel: str) -> Any:
+    return json.loads((REPO / rel).read_text())
+
+
+def robustness_table(results: dict[str, Any]) -> str:
+    from lerobot_ghcbc.evaluation.robustness import table  # imports the library (torch): only when used
+
+    return table(results)
+
+
+# ------------------------------------------------------------------------ tables with no .md of their own
+
+
+def _fmt(x: float | None, spec: str) -> str:
+    return "n/a" if x is None else format(x, spec)
+
+
+def _dash(x: float | None) -> str:
+    """A ratio to ACT; "–" on ACT's own row."""
+    return "–" if x is None else f"{x:.2f}"
+
+
+def expert_success_table(data: dict[str, Any]) -> str:
+    out = [
+        "| task | seeds | success | episode length, mean / max (steps at 20 Hz) | largest joint change per step "
+        "| env step limit |",
+        "|---|---|---|---|---|---|",
+    ]
+    for task, r in data.items():
+        seeds = f"{r['first_seed']}-{r['first_seed'] + r['num_seeds'] - 1}"
+        length = r["episode_length"]
+        out.append(
+            f"| {task} | {seeds} | {100 * r['success_rate']:.0f} % | {length['mean']:.1f} / {length['max']} | "
+            f"{r['max_joint_step_rad']:.3f} rad | {r['env_step_limit']} |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def record_speed_table(data: dict[str, Any]) -> str:
+    out = [
+        "| task | episodes | time | episodes/s | frames | seeds tried / failed | disk |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for task, r in data["tasks"].items():
+        out.append(
+            f"| {task} | {r['episodes']} | {r['seconds']:.1f} s | {r['episodes_per_s']:.2f} | {r['frames']} | "
+            f"{r['seeds_tried']} / {r['seeds_failed']} | {r['size_mb']:.1f} MB |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def env_speed_table(data: dict[str, Any]) -> str:
+    cols: list[tuple[str, str]] = []
+    rows: dict[str, dict[tuple[str, str], float]] = {}
+    for r in data["rows"]:
+        col = (r["lighting"], r["action_space"])
+        cols += [] if col in cols else [col]
+        rows.setdefault(r["task"], {})[col] = r["steps_per_s"]
+    out = [
+        "| task (env steps/s) | " + " | ".join(f"{light}, {space}" for light, space in cols) + " |",
+        "|---|" + "---|" * len(cols),
+    ]
+    out += [
+        f"| {task} | " + " | ".join(_fmt(cells.get(c), ".0f") for c in cols) + " |"
+        for task, cells in rows.items()
+    ]
+    return "\n".join(out) + "\n"
+
+
+def end_to_end_table(data: dict[str, Any]) -> str:
+    rows = data["end_to_end_train"]
+    first = rows[0] if rows else {}
+    out = [
+        f"| `lerobot-train` end to end ({first.get('timed_steps')} steps after {first.get('warmup_steps')} "
+        f"warm-up, `--num_workers={first.get('num_workers')}`, {first.get('video_backend')}) | steps/s "
+        "| first epoch steps/s | ratio to ACT | first-epoch ratio |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        out.append(
+            f"| {r['label']} | {r['steps_per_s']:.2f} | {r['steps_per_s_first_epoch']:.2f} | "
+            f"{_dash(r.get('ratio_to_act'))} | {_dash(r.get('ratio_to_act_first_epoch'))} |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def latency_table(data: dict[str, Any]) -> str:
+    out = [
+        "| `select_action`, 200-step rollout, temporal ensembling | median ms (own process) | p99 ms "
+        "| ratio to ACT (own processes) | paired ratio to ACT (quartiles) |",
+        "|---|---|---|---|---|",
+    ]
+    for r in data["select_action_latency"]:
+        paired = r.get("paired_ratio_to_act")
+        quart = r.get("paired_ratio_quartiles")
+        paired_cell = "–" if paired is None else f"{paired:.2f} ({quart[0]:.2f}-{quart[1]:.2f})"
+        out.append(
+            f"| {r['label']} | {r['median_ms']:.1f} | {r['p99_ms']:.1f} | "
+            f"{_dash(r.get('ratio_to_act'))} | {paired_cell} |"
+        )
+    return "\n".join(out) + "\n"
+
+
+def loading_table(data: dict[str, Any]) -> str:
+    rows: dict[str, dict[int, str]] = {}
+    workers: list[int] = []
+    first = data["data_loading"][0] if data["data_loading"] else {}
+    for r in data["data_loading"]:
+        label, _, n = r["label"].rpartition(", num_workers=")
+        n = int(n)
+        workers += [] if n in workers else [n]
+        cell = "error" if r.get("items_per_s") is None else f"{r['items_per_s']:.0f}"
+        rows.setdefault(label, {})[n] = cell
+    out = [
+        f"| data loading, items/s (batch {first.get('batch_size')}, action window {first.get('action_window')}) | "
+        + " | ".join(f"num_workers={n}" for n in workers)
+        + " |",
+        "|---|" + "---|" * len(workers),
+    ]
+    out += [
+        f"| {label} | " + " | ".join(cells.get(n, "") for n in workers) + " |"
+        for label, cells in rows.items()
+    ]
+    return "\n".join(out) + "\n"
+
+
+# ------------------------------------------------------------------------------------------- targets
+
+
+@dataclass(frozen=True)
+class Table:
+    """One generated table: `name` (the marker's), its JSON source and how it is rendered."""
+
+    name: str
+    source: str
+    render: Callable[[Any], str]
+
+    def text(self) -> str:
+        return self.render(load(self.source))
+
+
+SUMMARY = "results/summary.json"
+TABLES = {
+    t.name: t
+    for t in [
+        Table("headline", SUMMARY, res.headline_table),
+        Table("ablation", SUMMARY, res.ablation_table),
+        Table("failures", SUMMARY, res.failures_table),
+        Table("listing", SUMMARY, res.listing_table),
+        Table("expert_success", "results/expert_success.json", expert_success_table),
+        Table("robustness", "results/robustness.json", robustness_table),
+        Table("recipe", "results/recipe.json", lambda d: recipe_table.markdown(d["variants"])),
+        Table("inference_variants", "results/basketball_inference_variants.json", robustness_table),
+        Table("end_to_end", "results/benchmarks.json", end_to_end_table),
+        Table("latency", "results/benchmarks.json", latency_table),
+        Table("loading", "results/benchmarks.json", loading_table),
+        Table("record_speed", "results/record_speed.json", record_speed_table),
+        Table("env_speed", "results/env_speed.json", env_speed_table),
+        *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
+    ]
+}
+# Files under results/ that are one table each, written by the stage that measured them and
+# re-rendered here from the JSON beside them.
+WHOLE_FILES = {
+    "results/table.md": Table("table", SUMMARY, res.markdown_table),
+    "results/recipe.md": TABLES["recipe"],
+    "results/robustness.md": TABLES["robustness"],
+    "results/basketball_inference_variants.md": TABLES["inference_variants"],
+    **{
+        f"results/{name}/table.md": Table(name, f"results/{name}/summary.json", res.markdown_table)
+        for name in EXPERIMENTS
+    },
+}
+# Markdown files with generated blocks.
+DOCS = (
+    "README.md",
+    "docs/results.md",
+    "docs/experiments.md",
+    "docs/performance.md",
+    "docs/datasets.md",
+    "docs/env.md",
+)
+
+
+def marker(table: Table) -> str:
+    return (
+        f"<!-- generated:{table.name} from {table.source} by `{COMMAND}`; edit the JSON, not this table -->"
+    )
+
+
+def render_blocks(text: str, path: str) -> str:
+    """`text` with every generated block re-rendered; an unknown block name is an error."""
+
+    def sub(m: re.Match[str]) -> str:
+        table = TABLES.get(m["name"])
+        if table is None:
+            raise SystemExit(f"{path}: unknown generated block {m['name']!r}; known: {', '.join(TABLES)}")
+        return f"{marker(table)}\n\n{table.text().strip()}\n\n<!-- /generated -->"
+
+    return BLOCK.sub(sub, text)
+
+
+def expected() -> dict[str, str]:
+    """{repo-relative path: the text it should have} for every generated file."""
+    out = {path: table.text() for path, table in WHOLE_FILES.items()}
+    for path in DOCS:
+        text = (REPO / path).read_text()
+        if not BLOCK.search(text):
+            raise SystemExit(f"{path} has no generated block")
+        out[path] = render_blocks(text, path)
+    return out
+
+
+def stale() -> list[str]:
+    """The generated files whose committed text differs from what the JSON renders to."""
+    return [path for path, text in expected().items() if (REPO / path).read_text() != text]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--check", action="store_true", help="write nothing; exit 1 if any file is out of date")
+    p.add_argument("--no-plots", action="store_true", help="do not redraw results/headline.png")
+    a = p.parse_args(argv)
+    if a.check:
+        if out_of_date := stale():
+            print(f"out of date (run `{COMMAND}`): {', '.join(out_of_date)}", file=sys.stderr)
+            return 1
+        print(f"{len(expected())} generated files match results/*.json")
+        return 0
+    for path, text in expected().items():
+        if (REPO / path).read_text() != text:
+            res.write_atomic(REPO / path, text)
+            print(f"[docs] rewrote {path}")
+    if not a.no_plots:
+        print(f"[docs] wrote {res.plot_headline(load(SUMMARY), REPO / 'results').relative_to(REPO)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,48 @@
+"""The results tables in README.md, docs/ and results/*.md are generated from results/*.json by
+`python -m experiments.docs`; these tests fail when a committed table differs from what the JSON
+renders to (run the command and commit), and pin the generator's block handling."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from experiments.reproduce.results import headline_table, markdown_table
+
+from experiments import docs
+
+
+def test_committed_docs_and_tables_match_the_json() -> None:
+    assert docs.stale() == [], "out of date: run `python -m experiments.docs` and commit the result"
+
+
+def test_every_table_is_used_and_every_docs_file_has_a_block() -> None:
+    used = {m["name"] for path in docs.DOCS for m in docs.BLOCK.finditer((docs.REPO / path).read_text())}
+    assert used == set(docs.TABLES), f"unused: {set(docs.TABLES) - used}, unknown: {used - set(docs.TABLES)}"
+
+
+def test_readme_headline_and_table_md_come_from_one_function() -> None:
+    summary = json.loads((docs.REPO / "results" / "summary.json").read_text())
+    headline = headline_table(summary)
+    assert markdown_table(summary).startswith(headline)
+    assert headline.strip() in (docs.REPO / "README.md").read_text()
+    assert (docs.REPO / "results" / "table.md").read_text().startswith(headline)
+    # The header row is written once, in results.py, not by hand in the README.
+    header = next(line for line in headline.splitlines() if line.startswith("| task | GHCBC"))
+    readme = (docs.REPO / "README.md").read_text()
+    inside = "".join(m["body"] for m in docs.BLOCK.finditer(readme))
+    assert readme.count(header) == inside.count(header) == 1
+
+
+def test_blocks_are_rerendered_and_prose_is_kept() -> None:
+    table = docs.TABLES["record_speed"]
+    text = f"before\n\n{docs.marker(table)}\n\nstale | table\n\n<!-- /generated -->\n\nafter\n"
+    out = docs.render_blocks(text, "x.md")
+    assert out.startswith("before\n\n") and out.endswith("\n\nafter\n")
+    assert "stale | table" not in out and table.text().strip() in out
+    assert docs.render_blocks(out, "x.md") == out  # deterministic: a second run changes nothing
+
+
+def test_an_unknown_block_is_an_error() -> None:
+    with pytest.raises(SystemExit, match="unknown generated block 'nope'"):
+        docs.render_blocks("<!-- generated:nope -->\n| a |\n<!-- /generated -->\n", "x.md")
