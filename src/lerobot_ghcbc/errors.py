@@ -41,7 +41,7 @@ class GHCBCConfigError(DecodingError):
 
     It is deliberately *not* a ``ValueError``: draccus catches ``TypeError`` / ``ValueError`` from
     ``__post_init__`` and replaces them with a ``ParsingError`` that LeRobot does not catch (a
-    traceback ending in "Couldn't instantiate class"). Catch it (or :data:`BAD_CONFIG`) instead.
+    traceback ending in "Couldn't instantiate class"). Catch it by name.
 
     ``key_path`` is empty on purpose: a config cannot know where it is nested (``policy``,
     ``env``), and draccus's union decoder raises ``ValueError`` on a ``DecodingError`` whose key path
@@ -52,10 +52,6 @@ class GHCBCConfigError(DecodingError):
     def __init__(self, message: str, field: str | None = None) -> None:
         super().__init__((), one_line(message))
         self.field = field
-
-
-# What our CLIs catch around building a config or validating its values.
-BAD_CONFIG = (ValueError, GHCBCConfigError)
 
 
 def fail(prog: str, error: BaseException | str) -> int:
