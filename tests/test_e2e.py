@@ -1,5 +1,10 @@
 """End-to-end, as a user runs it: record demos with the recorder CLI, train with `lerobot-train`,
-evaluate with `lerobot-eval` on the Sawyer env, all as subprocesses; plus kill-and-resume."""
+evaluate with `lerobot-eval` on the Sawyer env, all as subprocesses; plus kill-and-resume.
+
+A few training steps teach nothing, so the evaluation is held to what must hold for any policy:
+LeRobot's success count is the simulator's, episode by episode and seed by seed; every episode ends
+in a success or a named failure within the step limit; the same command on the same seeds gives the
+same episodes (lerobot-eval's --seed reaches the env and the policy's sampling)."""
 
 from __future__ import annotations
 
@@ -15,7 +20,12 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from lerobot_ghcbc.envs.outcomes import FAILURE_CATEGORIES, SUCCESS
+from lerobot_ghcbc.envs.sawyer_env import STEP_LIMITS
+from lerobot_ghcbc.evaluation.failures import read_outcomes
 from lerobot_ghcbc.presets import as_cli_flags
+
+pytestmark = [pytest.mark.slow, pytest.mark.sim]
 
 BIN = Path(sys.executable).parent
 ENV = {**os.environ, "MUJOCO_GL": "egl", "HF_HUB_OFFLINE": "1", "WANDB_MODE": "disabled"}
@@ -52,8 +62,17 @@ def _eval(policy_dir: Path, out: Path, action_space: str) -> dict:
         "--eval.batch_size=2", "--seed=100000", f"--output_dir={out}",
     )  # fmt: skip
     info = json.loads((out / "eval_info.json").read_text())
-    assert list((out / "videos").rglob("*.mp4")), "lerobot-eval wrote no video"
-    return info["overall"]
+    assert len(list((out / "videos").rglob("*.mp4"))) == 2, "lerobot-eval wrote no video per episode"
+    # LeRobot's count and the simulator's outcomes agree episode by episode, on the seeds asked for.
+    records = read_outcomes(out)
+    assert sorted(r["seed"] for r in records) == [100000, 100001]
+    flags = info["per_task"][0]["metrics"]["successes"]
+    assert sum(flags) == sum(r["outcome"] == SUCCESS for r in records)
+    assert info["overall"]["pc_success"] == 100.0 * sum(flags) / 2
+    for r in records:
+        assert r["outcome"] in (SUCCESS, *FAILURE_CATEGORIES[TASK]), r
+        assert 0 < r["steps"] <= STEP_LIMITS[TASK], r
+    return info["overall"] | {"outcomes": sorted((r["seed"], r["outcome"], r["steps"]) for r in records)}
 
 
 def test_train_then_eval_ghcbc(demos: Path, tmp_path: Path) -> None:
@@ -69,9 +88,10 @@ def test_train_then_eval_ghcbc(demos: Path, tmp_path: Path) -> None:
         "policy_postprocessor.json",
     ):
         assert (model / name).exists(), name
-    overall = _eval(model, tmp_path / "eval", "ee_pose")
-    assert overall["n_episodes"] == 2
-    assert 0.0 <= overall["pc_success"] <= 100.0
+    first = _eval(model, tmp_path / "eval", "ee_pose")
+    again = _eval(model, tmp_path / "eval_again", "ee_pose")
+    assert first["n_episodes"] == 2
+    assert again["outcomes"] == first["outcomes"]  # same seeds, same episodes
 
 
 def test_random_act_checkpoint_evaluates_in_joint_space(tmp_path: Path) -> None:
