@@ -546,7 +546,7 @@ def test_evaluations_run_the_episode_length_the_demos_were_recorded_with(
             if stage == "evaluate":
                 shutil.rmtree(run / "eval" / "000500")
         argv = [stage, "--tasks", "sort", "push_button", "--policies", "act", "--runs-dir", str(runs)]
-        cli.main([*argv, "--data-dir", str(data), "--dry-run", *FAST])
+        cli.main([*argv, "--data-dir", str(data), "--dry-run", "--confirm-episodes", "0", *FAST])
         sort, push = _commands(capsys)
         assert "--env.task=sort" in sort and "--env.episode_length=240" in sort
         assert "--env.task=push_button" in push and "episode_length" not in push  # the task's default
