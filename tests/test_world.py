@@ -9,6 +9,7 @@ from importlib.resources import files
 import numpy as np
 import pytest
 
+from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.world import (
     ACTION_DIM,
     ACTION_NAMES,
@@ -103,7 +104,9 @@ def _sawyer_env(field):
     ids=lambda p: p if isinstance(p, str) else None,
 )
 def test_every_layer_rejects_a_bad_choice_in_the_one_format(build, arg_name, value, allowed) -> None:
-    with pytest.raises(ValueError, match=re.escape(_expected(arg_name, value, allowed))):
+    # The env config raises GHCBCConfigError (spelling the field as --env.<field>), not ValueError:
+    # draccus would hide a ValueError from lerobot-eval (see lerobot_ghcbc.errors).
+    with pytest.raises((ValueError, GHCBCConfigError), match=re.escape(_expected(arg_name, value, allowed))):
         build(value)
 
 
