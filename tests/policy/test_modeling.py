@@ -262,6 +262,12 @@ def test_bad_config_values_raise(overrides, message):
         tiny_config(**overrides)
 
 
+def test_a_bad_chunk_size_names_only_itself():
+    with pytest.raises(GHCBCConfigError) as error:
+        tiny_config(chunk_size=0)
+    assert "--policy.chunk_size=0" in str(error.value) and "n_action_steps" not in str(error.value)
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [

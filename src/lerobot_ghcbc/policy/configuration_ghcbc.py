@@ -216,10 +216,9 @@ class GHCBCConfig(PreTrainedConfig):
         for name in ("n_encoder_layers", "n_decoder_layers", "n_latent_encoder_layers"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be >= 1 transformer layers.")
-        if self.chunk_size < 1 or self.n_action_steps < 1:
-            raise ValueError(
-                f"chunk_size={self.chunk_size}, n_action_steps={self.n_action_steps}: both must be >= 1."
-            )
+        for name, what in (("chunk_size", "actions per prediction"), ("n_action_steps", "actions executed")):
+            if getattr(self, name) < 1:  # each named alone: the other one may be fine
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 1 {what} (paper: chunk_size=20).")
         if self.n_action_steps > self.chunk_size:
             raise ValueError(
                 f"chunk_size={self.chunk_size} is smaller than n_action_steps={self.n_action_steps}: a "
