@@ -290,3 +290,10 @@ def test_carry_height_and_episode_length_shape_the_demos_and_their_provenance(tm
         z = np.stack(table[OBS_EE_POSE].to_numpy(zero_copy_only=False))[:, 2]
         closed = np.stack(table[ACTION].to_numpy(zero_copy_only=False))[:, -1] > 0.5
         assert abs(z[closed].max() - expected) < 0.02  # the pinch point's height while holding the block
+
+
+def test_recording_videos_prints_no_ffmpeg_chatter(tmp_path, capfd):
+    # FFmpeg writes straight to file descriptor 2, past Python's logging: capfd sees what a user sees.
+    record(RecordConfig(task="push_button", root=tmp_path / "demos", num_episodes=3, progress=False))
+    err = capfd.readouterr().err
+    assert "moov atom" not in err and "[mp4 @" not in err, err[-2000:]

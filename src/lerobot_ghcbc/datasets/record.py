@@ -38,6 +38,7 @@ from lerobot_ghcbc.datasets.storage import (
     no_per_episode_bars,
     raise_on_sigterm,
 )
+from lerobot_ghcbc.datasets.video import quiet_libav
 from lerobot_ghcbc.envs.perturbations import check_image_size
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.experts.rollout import rollout
@@ -192,7 +193,7 @@ def record(cfg: RecordConfig) -> dict:
     use_videos = cfg.images == "video"
     start = time.perf_counter()
     kept, failed, frames = [], [], 0
-    with atomic_output_dir(cfg.root, cfg.overwrite) as staging, no_per_episode_bars():
+    with atomic_output_dir(cfg.root, cfg.overwrite) as staging, no_per_episode_bars(), quiet_libav():
         dataset = LeRobotDataset.create(
             repo_id=cfg.repo_id,
             fps=fps,

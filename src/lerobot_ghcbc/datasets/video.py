@@ -8,10 +8,12 @@ datasets. Without the libraries LeRobot falls back to pyav after logging the who
     lerobot-train ... --dataset.video_backend=$(python -m lerobot_ghcbc.datasets.video)
 """
 
+import contextlib
 import functools
 import importlib
 import logging
 import sys
+from collections.abc import Iterator
 
 FALLBACK_NOTICE = (
     "torchcodec cannot load the system FFmpeg libraries (Debian/Ubuntu: apt-get install ffmpeg); "
@@ -48,6 +50,20 @@ def quiet_torchcodec_fallback() -> None:
     logger = logging.getLogger("lerobot.utils.import_utils")
     if not any(isinstance(f, _OneLineFallback) for f in logger.filters):
         logger.addFilter(_OneLineFallback())
+
+
+@contextlib.contextmanager
+def quiet_libav() -> Iterator[None]:
+    """FFmpeg's own messages below warnings hidden while LeRobot writes videos: its mp4 muxer says
+    "Starting second pass: moving the moov atom ..." at info level once per saved episode (LeRobot
+    concatenates each episode into the chunk's file with faststart), straight into the progress bar."""
+    import av.logging
+
+    av.logging.set_libav_level(av.logging.WARNING)
+    try:
+        yield
+    finally:
+        av.logging.set_libav_level(av.logging.INFO)  # libav's default
 
 
 def main() -> None:
