@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from lerobot.configs import NormalizationMode, PreTrainedConfig
-from lerobot.configs.types import FeatureType, PolicyFeature
+from lerobot.configs.types import PolicyFeature
 from lerobot.optim import AdamWConfig
 from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
@@ -25,6 +25,12 @@ from lerobot_ghcbc.constants import (
 )
 from lerobot_ghcbc.errors import config_errors
 from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS, resolve_norm
+from lerobot_ghcbc.policy.cameras import (
+    camera_keys,
+    check_camera_features,
+    check_camera_fields,
+    history_camera,
+)
 from lerobot_ghcbc.policy.gripper import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD, check_thresholds
 
 POSE_INPUTS = ("joint", "ee", "joint+ee", "gcbc")
@@ -60,7 +66,12 @@ class GHCBCConfig(PreTrainedConfig):
     Learning"). Defaults are the paper's Table 3; [code] marks values from the authors' code.
 
     Inputs and keys:
-        image_key: the wrist camera feature; None picks the single image feature present.
+        image_keys: the cameras whose vision tokens the encoder sees (None: every image feature
+            of the inputs); several cameras get a learned camera embedding each.
+        history_image_key: the camera whose pooled features the HC history holds (None: the wrist
+            camera ``observation.images.wrist`` if among the cameras, else the single camera).
+        image_key: the earlier releases' single-camera field: set, the policy reads that camera
+            alone (tokens and history); not combined with the two above (:mod:`.cameras`).
         state_key: joint pose a_t (7 joints + gripper state for the Sawyer).
         ee_pose_key: end-effector pose p_t (xyz, quaternion x y z w, gripper); None when
             ``pose_input`` does not use it.
@@ -144,6 +155,8 @@ class GHCBCConfig(PreTrainedConfig):
     )
 
     image_key: str | None = None
+    image_keys: list[str] | None = None
+    history_image_key: str | None = None
     state_key: str | None = OBS_STATE
     ee_pose_key: str | None = OBS_EE_POSE
     gripper_index: int | None = 7
@@ -255,6 +268,7 @@ class GHCBCConfig(PreTrainedConfig):
                 f"feature_cache_refresh_steps={self.feature_cache_refresh_steps} must be >= 1 training steps."
             )
         check_thresholds(self.gripper_close_threshold, self.gripper_open_threshold)
+        check_camera_fields(self)
         if self.kl_free_nats < 0:
             raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")
         if self.vision_backbone == "small_cnn" and self.pretrained_backbone_weights == "DEFAULT":
@@ -313,17 +327,19 @@ class GHCBCConfig(PreTrainedConfig):
         return self.n_latent_encoder_layers
 
     @property
+    def camera_keys(self) -> list[str]:
+        """The cameras whose vision tokens the encoder sees, in token order (:mod:`.cameras`)."""
+        return camera_keys(self)
+
+    @property
+    def resolved_history_image_key(self) -> str:
+        """The camera whose pooled features the HC history (and the feature cache) holds."""
+        return history_camera(self)
+
+    @property
     def resolved_image_key(self) -> str:
-        """``image_key``, or the single image feature among the inputs."""
-        if self.image_key is not None:
-            return self.image_key
-        keys = list(self.image_features)
-        if len(keys) != 1:
-            raise ValueError(
-                f"image_key=None needs exactly one image feature among input_features, found {keys}; "
-                "set --policy.image_key to the wrist camera key."
-            )
-        return keys[0]
+        """The history camera (the one camera of earlier releases); kept for callers of that name."""
+        return self.resolved_history_image_key
 
     @property
     def observation_delta_indices(self) -> list[int] | None:
@@ -356,21 +372,7 @@ class GHCBCConfig(PreTrainedConfig):
     def validate_features(self) -> None:
         """Check the configured keys against ``input_features`` / ``output_features``."""
         available = sorted(self.input_features)
-        image_key = self.resolved_image_key
-        image = self.input_features.get(image_key)
-        if image is None or image.type is not FeatureType.VISUAL:
-            raise ValueError(
-                f"image_key={image_key!r} is not an image feature of the dataset (inputs: {available}); "
-                "set --policy.image_key."
-            )
-        channels, height, width = image.shape
-        if self.resize_shape is not None:
-            height, width = self.resize_shape
-        if channels != 3 or min(height, width) < MIN_IMAGE_SIDE:
-            raise ValueError(
-                f"{image_key} has shape {tuple(image.shape)} (after resize_shape={self.resize_shape}); the "
-                f"policy needs 3 x H x W RGB with H, W >= {MIN_IMAGE_SIDE}; set --policy.resize_shape."
-            )
+        check_camera_features(self, MIN_IMAGE_SIDE)
         if self.action_feature is None:
             raise ValueError(f"no '{ACTION}' among output_features {sorted(self.output_features)}.")
         poses = [("state_key", self.state_key, self.uses_state or self.latent == "cvae")]

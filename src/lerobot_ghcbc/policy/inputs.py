@@ -1,7 +1,8 @@
 """Assembly of the core model's inputs, for training (dataset windows) and inference (FIFOs).
 
 Both paths produce the same keys (the parity test compares them key by key):
-    vision_tokens (B, S, D), vision_pos (1, S, D): the current frame's tokens, S = h w
+    vision_tokens (B, S, D), vision_pos (1, S, D): the current frames' tokens of every camera,
+        S = sum over the cameras of h w
     gc_inputs: [f_arm (B, 2Ds−1), f_ee (B, 2De−1)] for gcbc, else the raw poses
     state (B, Ds) or None: a_t (the CVAE's extra token)
     history_actions (B, k, A), history_valid (B, k) bool: past executed actions, masked
@@ -27,6 +28,18 @@ def prepare_images(config: GHCBCConfig, images: Tensor) -> Tensor:
     if config.resize_shape is None or tuple(images.shape[-2:]) == tuple(config.resize_shape):
         return images
     return F.interpolate(images, size=tuple(config.resize_shape), mode="bilinear", align_corners=False)
+
+
+def current_images(config: GHCBCConfig, batch: dict[str, Tensor], windowed: bool) -> list[Tensor]:
+    """The current frame (B, 3, H, W) of each camera in ``config.camera_keys``, resized."""
+    missing = [key for key in config.camera_keys if key not in batch]
+    if missing:
+        raise ValueError(
+            f"the observation lacks the cameras {missing} this policy reads ({config.camera_keys}); "
+            "give it every camera it was trained on (Sawyer env: --env.cameras=wrist,external)."
+        )
+    images = [batch[key][:, -1] if windowed else batch[key] for key in config.camera_keys]
+    return [prepare_images(config, image) for image in images]
 
 
 def gc_inputs(
@@ -80,9 +93,7 @@ def training_inputs(
     """
     check_annotations(config, batch)
     windowed = config.uses_frame_window
-    images = batch[config.resolved_image_key]
-    current_image = images[:, -1] if windowed else images  # (B, 3, H, W)
-    tokens, pos, pooled = model.encode_frames(prepare_images(config, current_image))
+    tokens, pos, pooled = model.encode_cameras(current_images(config, batch, windowed))
 
     state = _current(batch.get(config.state_key), windowed)
     ee_pose = _current(batch.get(config.ee_pose_key), windowed)
@@ -108,7 +119,7 @@ def training_inputs(
     # Past actions u_{t-k}..u_{t-1} are padded exactly where the frames o_{t-k}..o_{t-1} are.
     history_is_pad = actions_is_pad[:, :k]
     if windowed:
-        history_is_pad = history_is_pad | batch[f"{config.resolved_image_key}_is_pad"][:, :k]
+        history_is_pad = history_is_pad | batch[f"{config.resolved_history_image_key}_is_pad"][:, :k]
     # (B,), (B, 1), or windowed (B, k+1) in exact mode: the last entry is the current frame's.
     steps = batch[config.steps_since_toggle_key]
     steps_since_toggle = steps.reshape(steps.shape[0], -1)[:, -1]  # (B,)
@@ -117,10 +128,11 @@ def training_inputs(
     inputs["history_actions"] = actions[:, :k] * valid.unsqueeze(-1)  # (B, k, A)
     if not config.uses_history_images:
         return inputs, stats
-    if cache is None:  # exact: the past frames go through the backbone with gradient
+    if cache is None:  # exact: the history camera's past frames go through the backbone with gradient
         features = pooled.new_zeros(*valid.shape, pooled.shape[-1])
         if bool(valid.any()):
-            features[valid] = model.encode_frames(prepare_images(config, images[:, :k][valid]))[2]
+            past = batch[config.resolved_history_image_key][:, :k][valid]
+            features[valid] = model.encode_frames(prepare_images(config, past))[2]
         inputs["history_vision"], inputs["history_vision_valid"] = features, valid
         return inputs, stats
     if "index" not in batch:
@@ -147,9 +159,9 @@ def inference_inputs(
 ) -> tuple[ModelInputs, Tensor]:
     """Model inputs for the current observation from the FIFOs and the references (a_ref, p_ref).
 
-    Returns the inputs and the current frame's pooled vision feature (B, D).
+    Returns the inputs and the history camera's current pooled vision feature (B, D).
     """
-    tokens, pos, pooled = model.encode_frames(prepare_images(config, batch[config.resolved_image_key]))
+    tokens, pos, pooled = model.encode_cameras(current_images(config, batch, windowed=False))
     state, ee_pose = current_poses(config, batch)
     inputs: ModelInputs = {
         "vision_tokens": tokens,

@@ -277,6 +277,13 @@ class GHCBC(nn.Module):
         self.vision_pos_embed = ACTSinusoidalPositionEmbedding2d(dim // 2)
         self._pos_cache: Tensor | None = None
         self._pos_cache_key: tuple | None = None
+        # Several cameras: a learned embedding per camera on top of the shared 2-D sine embedding
+        # (one camera has none, so single-camera checkpoints keep their exact state dict).
+        n_cameras = len(config.camera_keys)
+        self.vision_camera_embed = nn.Embedding(n_cameras, dim) if n_cameras > 1 else None
+        self.history_camera = (
+            config.camera_keys.index(config.resolved_history_image_key) if config.uses_history_images else 0
+        )
 
         # GC tokens: one linear layer per pose token (15 -> 512 for f_arm and f_ee).
         self.gc_input_projs = nn.ModuleList(nn.Linear(width, dim) for width in self._gc_widths(config))
@@ -336,6 +343,22 @@ class GHCBC(nn.Module):
         feature_map = self.backbone(images)  # (N, C, h, w)
         tokens = self.vision_input_proj(feature_map).flatten(2).transpose(1, 2)  # (N, h w, D)
         return tokens, self._vision_pos(feature_map), tokens.mean(dim=1)
+
+    def encode_cameras(self, images: list[Tensor]) -> tuple[Tensor, Tensor, Tensor]:
+        """One frame per camera (``config.camera_keys`` order), each (B, 3, H, W) -> the vision
+        tokens of all cameras (B, sum h w, D), their embedding (1, sum h w, D) and the pooled
+        feature (B, D) of the history camera. Camera i's embedding is the sine embedding plus
+        ``vision_camera_embed[i]``; the cameras may differ in size."""
+        if self.vision_camera_embed is None:
+            return self.encode_frames(images[0])
+        tokens, positions, pooled = [], [], None
+        for i, image in enumerate(images):
+            camera_tokens, pos, camera_pooled = self.encode_frames(image)
+            tokens.append(camera_tokens)
+            positions.append(pos + self.vision_camera_embed.weight[i].to(pos.dtype))
+            if i == self.history_camera:
+                pooled = camera_pooled
+        return torch.cat(tokens, dim=1), torch.cat(positions, dim=1), pooled
 
     def _vision_pos(self, feature_map: Tensor) -> Tensor:
         """The 2-D sine embedding (1, h w, D); it depends only on (h, w), so it is computed once
