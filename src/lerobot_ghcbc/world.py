@@ -33,6 +33,11 @@ LIGHTINGS = ("default", "shadows", "brighter", "dimmer", "side")
 # The paper's wrist image, (height, width) of RGB frames: the default of the env, the env config, the
 # recorder and the dataset features, each of which takes another size (`--env.image_height/width`).
 WRIST_IMAGE_SIZE = (120, 160)
+# The env's observation cameras (MJCF camera names; `pixels.<name>` -> `observation.images.<name>`):
+# the wrist camera (the paper's only one) and the fixed external view of the contact sheet, rendered
+# at the same size. `wrist` alone is the default everywhere.
+CAMERAS = ("wrist", "external")
+DEFAULT_CAMERAS = ("wrist",)
 
 ARM_JOINTS = tuple(f"right_j{i}" for i in range(7))
 FINGER_JOINTS = ("left_finger", "right_finger")
@@ -66,6 +71,19 @@ def check_choice(arg_name: str, value: Any, allowed: Collection[Any]) -> Any:
     return value
 
 
+def parse_cameras(arg_name: str, value: str | Collection[str]) -> tuple[str, ...]:
+    """``"wrist,external"`` (or a sequence of names) -> ``("wrist", "external")``, each one of
+    ``CAMERAS``, at least one, none twice; else ``ValueError`` naming ``arg_name``."""
+    names = [name.strip() for name in value.split(",")] if isinstance(value, str) else list(value)
+    if not names or "" in names or len(set(names)) != len(names):
+        raise ValueError(
+            f"{arg_name} {value!r} must list cameras once each, comma-separated, from {', '.join(CAMERAS)}"
+        )
+    for name in names:
+        check_choice(arg_name, name, CAMERAS)
+    return tuple(names)
+
+
 def action_space_of(action_names: list[str] | tuple[str, ...] | None) -> str | None:
     """The action space whose channel names are ``action_names`` (a dataset's ``action`` names), or None."""
     if action_names is None:
@@ -95,6 +113,8 @@ __all__ = [
     "ACTION_NAMES",
     "ACTION_SPACES",
     "ARM_JOINTS",
+    "CAMERAS",
+    "DEFAULT_CAMERAS",
     "EE_POSE_DIM",
     "EE_POSE_NAMES",
     "FINGER_JOINTS",
@@ -111,4 +131,5 @@ __all__ = [
     "action_space_of",
     "check_choice",
     "keyframe_qpos",
+    "parse_cameras",
 ]

@@ -13,6 +13,8 @@ What a checkpoint needs is read from what LeRobot writes for any policy, so LeRo
 checkpoints trained on our datasets are covered too (first source found wins):
 
 - image size: ``config.json`` ``input_features["observation.images.wrist"]`` (C, H, W);
+- cameras: the ``observation.images.<name>`` input features of ``config.json`` (only those of a
+  GHCBC ``image_key`` / ``image_keys`` where set); each must be one of ``--env.cameras``;
 - action space: ``config.json`` ``action_feature_names`` (LeRobot's ``make_policy`` fills it from the
   dataset for configs that declare it), else the ``action`` names in the training dataset's
   ``meta/info.json`` (its root from ``train_config.json``), else the normaliser statistics saved with
@@ -34,7 +36,15 @@ from typing import Any
 import numpy as np
 from draccus.utils import DecodingError
 
-from lerobot_ghcbc.constants import ACTION, ENV_TYPE, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, RECORDING_INFO
+from lerobot_ghcbc.constants import (
+    ACTION,
+    ENV_TYPE,
+    OBS_EE_POSE,
+    OBS_IMAGES,
+    OBS_STATE,
+    OBS_WRIST_IMAGE,
+    RECORDING_INFO,
+)
 from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.world import TASKS, action_space_of
 
@@ -61,6 +71,7 @@ class CheckpointNeeds:
     path: Path
     policy_type: str | None = None
     image_size: tuple[int, int] | None = None
+    cameras: tuple[str, ...] = ()  # env camera names of the observation.images.* the policy reads
     action_space: str | None = None
     task: str | None = None
     episode_length: int | None = None  # the demos' env step limit, where they were recorded with one
@@ -80,6 +91,8 @@ def read_checkpoint(path: str | Path) -> CheckpointNeeds:
     if image and len(image.get("shape", ())) == 3:
         needs.image_size = (int(image["shape"][1]), int(image["shape"][2]))
         needs.image_source = f"config.json input_features[{OBS_WRIST_IMAGE!r}]"
+
+    needs.cameras = _cameras(config)
 
     dataset = train.get("dataset") or {}
     root = Path(dataset["root"]) if dataset.get("root") else None
@@ -124,6 +137,12 @@ def mismatches(needs: CheckpointNeeds, env_cfg: Any) -> tuple[list[str], list[st
             f"{ckpt} takes {h} x {w} wrist images (from {needs.image_source}), but the env renders "
             f"{env_size[0]} x {env_size[1]} (--env.image_height={env_size[0]} --env.image_width={env_size[1]}). "
             f"Evaluate it with --env.image_height={h} --env.image_width={w}."
+        )
+    if missing := [name for name in needs.cameras if name not in env_cfg.camera_names]:
+        errors.append(
+            f"{ckpt} reads the cameras {list(needs.cameras)} (config.json input_features), but the env renders "
+            f"--env.cameras={env_cfg.cameras}, without {missing}. Evaluate it with "
+            f"--env.cameras={','.join(needs.cameras)}."
         )
     if needs.action_space is None:
         warnings.append(
@@ -173,6 +192,17 @@ def _json(path: Path) -> dict | None:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
+
+
+def _cameras(config: dict) -> tuple[str, ...]:
+    """The env camera names of the ``observation.images.<name>`` features a policy's config.json reads."""
+    prefix = f"{OBS_IMAGES}."
+    keys = [key for key in config.get("input_features") or {} if key.startswith(prefix)]
+    if config.get("image_key"):  # GHCBC: that camera alone
+        keys = [config["image_key"]]
+    elif config.get("image_keys"):
+        keys = list(config["image_keys"])
+    return tuple(key.removeprefix(prefix) for key in keys if key.startswith(prefix))
 
 
 def _action_space_from_stats(path: Path) -> str | None:

@@ -9,7 +9,15 @@ import gymnasium as gym
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 
-from lerobot_ghcbc.constants import ACTION, ENV_TYPE, OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, WRIST_CAMERA
+from lerobot_ghcbc.constants import (
+    ACTION,
+    ENV_TYPE,
+    OBS_EE_POSE,
+    OBS_IMAGES,
+    OBS_STATE,
+    OBS_WRIST_IMAGE,
+    WRIST_CAMERA,
+)
 from lerobot_ghcbc.envs.checkpoint_fit import check_cli_checkpoint
 from lerobot_ghcbc.envs.outcomes import OUTCOMES_FILE
 from lerobot_ghcbc.envs.perturbations import check_image_size, check_world_options
@@ -18,12 +26,14 @@ from lerobot_ghcbc.errors import config_errors
 from lerobot_ghcbc.world import (
     ACTION_DIM,
     ACTION_SPACES,
+    CAMERAS,
     EE_POSE_DIM,
     LIGHTINGS,
     STATE_DIM,
     TASKS,
     WRIST_IMAGE_SIZE,
     check_choice,
+    parse_cameras,
 )
 
 
@@ -52,8 +62,11 @@ class SawyerEnvConfig(EnvConfig):
         lighting: ``default`` (cheap, one light) or ``shadows`` (three shadow-casting lights, as in the paper);
             robustness variants ``brighter``, ``dimmer``, ``side`` (the default light from another direction).
         episode_length: truncation in env steps; ``None`` uses the per-task default (sawyer_env.STEP_LIMITS).
-        image_height, image_width: wrist image size, pixels (default: the paper's 120 x 160). It must be the
-            size the evaluated checkpoint was trained on (checked before the first episode).
+        image_height, image_width: image size of every camera, pixels (default: the paper's 120 x 160). It
+            must be the size the evaluated checkpoint was trained on (checked before the first episode).
+        cameras: the observation cameras, comma-separated: ``wrist`` (default, the paper's) and/or
+            ``external`` (the fixed view of docs/images/tasks.png); ``pixels.<name>`` ->
+            ``observation.images.<name>``.
         distractor_colours: ``seen`` or ``unseen`` (task-irrelevant colours from a palette no demo shows;
             sort and push_button).
         camera_jitter_mm, camera_jitter_deg: per-episode offset of the wrist camera's mount, exactly this
@@ -81,6 +94,7 @@ class SawyerEnvConfig(EnvConfig):
     table_texture: str = "default"
     outcome_log: str = "auto"
     check_checkpoint: bool = True
+    cameras: str = WRIST_CAMERA
     features: dict[str, PolicyFeature] = field(
         default_factory=lambda: {
             ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_DIM,)),
@@ -118,8 +132,16 @@ class SawyerEnvConfig(EnvConfig):
             self.table_texture,
             prefix="env.",
         )
-        # The features follow the image size, so LeRobot builds (and checks) policies for what is rendered.
-        self.features[WRIST_CAMERA] = PolicyFeature(type=FeatureType.VISUAL, shape=(*size, 3))
+        cameras = parse_cameras("env.cameras", self.cameras)
+        self.cameras = ",".join(cameras)
+        # The features follow the cameras and the image size, so LeRobot builds (and checks) policies
+        # for what is rendered.
+        for name in set(CAMERAS) - set(cameras):
+            self.features.pop(name, None)
+            self.features_map.pop(name, None)
+        for name in cameras:  # in place where present (the wrist camera keeps its position)
+            self.features[name] = PolicyFeature(type=FeatureType.VISUAL, shape=(*size, 3))
+            self.features_map[name] = f"{OBS_IMAGES}.{name}"
         if self.check_checkpoint:
             # At parse time, the one point where an error is a line of lerobot-eval's output rather
             # than a traceback; the fields are final here.
@@ -128,6 +150,11 @@ class SawyerEnvConfig(EnvConfig):
     @property
     def image_size(self) -> tuple[int, int]:
         return self.image_height, self.image_width
+
+    @property
+    def camera_names(self) -> tuple[str, ...]:
+        """``cameras`` as a tuple of names."""
+        return tuple(self.cameras.split(","))
 
     @property
     def package_name(self) -> str:
@@ -149,6 +176,7 @@ class SawyerEnvConfig(EnvConfig):
             "camera_jitter_mm": self.camera_jitter_mm,
             "camera_jitter_deg": self.camera_jitter_deg,
             "table_texture": self.table_texture,
+            "cameras": self.camera_names,
         }
 
     def resolved_outcome_log(self) -> Path | None:

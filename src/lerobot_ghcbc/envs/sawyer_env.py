@@ -1,4 +1,5 @@
-"""The Sawyer world as a gymnasium env: wrist-camera observations, joint or end-effector actions.
+"""The Sawyer world as a gymnasium env: wrist-camera (optionally also external-camera) observations,
+joint or end-effector actions.
 
 Control at 20 Hz (the authors' DT = 0.05 s): each step sets position-servo targets and advances
 25 physics steps of 2 ms. See docs/env.md for the spaces, clipping rules and privileged state.
@@ -35,6 +36,7 @@ from lerobot_ghcbc.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
 from lerobot_ghcbc.world import (
     ACTION_SPACES,
     ARM_JOINTS,
+    DEFAULT_CAMERAS,
     FINGER_JOINTS,
     HOME_KEYFRAME,
     HOME_Q,
@@ -43,6 +45,7 @@ from lerobot_ghcbc.world import (
     TASKS,
     WRIST_IMAGE_SIZE,
     check_choice,
+    parse_cameras,
 )
 
 TASK_CLASSES: dict[str, type[Task]] = {t.name: t for t in (SortTask, PushButtonTask, BasketballTask)}
@@ -71,7 +74,9 @@ class SawyerEnv(gym.Env):
             lights, as in the paper).
         render_mode: only ``"rgb_array"``: ``render()`` returns the external view (240 x 320).
         max_episode_steps: truncation limit; defaults to ``STEP_LIMITS[task]``.
-        image_size: (height, width) of the wrist image; defaults to ``world.WRIST_IMAGE_SIZE`` (120, 160).
+        image_size: (height, width) of the observation images; defaults to ``world.WRIST_IMAGE_SIZE`` (120, 160).
+        cameras: the observation cameras, names of ``world.CAMERAS`` (a tuple or ``"wrist,external"``):
+            ``pixels[name]`` for each, all of ``image_size``; default the wrist camera alone.
 
     Robustness options (``envs/perturbations.py``; the defaults leave the world untouched):
         lighting: also ``"brighter"``, ``"dimmer"``, ``"side"`` (the default light from another direction).
@@ -101,6 +106,7 @@ class SawyerEnv(gym.Env):
         camera_jitter_deg: float = 0.0,
         table_texture: str = "default",
         outcome_log: str | Path | None = None,
+        cameras: str | tuple[str, ...] = DEFAULT_CAMERAS,
     ) -> None:
         check_choice("task", task, TASKS)
         check_choice("action_space", action_space, ACTION_SPACES)
@@ -108,6 +114,7 @@ class SawyerEnv(gym.Env):
         check_choice("render_mode", render_mode, ("rgb_array", None))
         check_world_options(task, distractor_colours, camera_jitter_mm, camera_jitter_deg, table_texture)
         self.image_size = check_image_size(image_size or WRIST_IMAGE_SIZE)
+        self.cameras = parse_cameras("cameras", cameras)
         self.task = task
         self.action_space_name = action_space
         self.lighting = lighting
@@ -144,7 +151,9 @@ class SawyerEnv(gym.Env):
         self._finger_qpos = np.array([self.model.joint(f).qposadr[0] for f in FINGER_JOINTS])
         self._home_key = self.model.key(HOME_KEYFRAME).id
         self._ik = SawyerIK(HOME_Q) if action_space == "ee_pose" else None
-        self._wrist_renderer: mujoco.Renderer | None = None  # created on first render (worker-safe)
+        # Created on first use, so inside the worker process (worker-safe): one per observation
+        # camera at image_size, and the video view of render().
+        self._camera_renderers: dict[str, mujoco.Renderer] = {}
         self._external_renderer: mujoco.Renderer | None = None
 
         jnt_range = np.array([self.model.joint(j).range for j in ARM_JOINTS])
@@ -161,7 +170,7 @@ class SawyerEnv(gym.Env):
         self.observation_space = spaces.Dict(
             {
                 "pixels": spaces.Dict(
-                    {WRIST_CAMERA: spaces.Box(0, 255, (*self.image_size, 3), dtype=np.uint8)}
+                    {name: spaces.Box(0, 255, (*self.image_size, 3), dtype=np.uint8) for name in self.cameras}
                 ),
                 "agent_pos": spaces.Box(
                     np.r_[jnt_range[:, 0], 0.0].astype(np.float32),
@@ -226,10 +235,10 @@ class SawyerEnv(gym.Env):
         return self._external_renderer.render()
 
     def close(self) -> None:
-        for renderer in (self._wrist_renderer, self._external_renderer):
+        for renderer in (*self._camera_renderers.values(), self._external_renderer):
             if renderer is not None:
                 renderer.close()
-        self._wrist_renderer = self._external_renderer = None
+        self._camera_renderers, self._external_renderer = {}, None
 
     @property
     def max_episode_steps(self) -> int:
@@ -301,15 +310,20 @@ class SawyerEnv(gym.Env):
             apply_light_variant(self.model, self.lighting)
 
     def _observation(self) -> dict[str, Any]:
-        if self._wrist_renderer is None:
-            self._wrist_renderer = mujoco.Renderer(self.model, *self.image_size)
-        self._wrist_renderer.update_scene(self.data, camera=WRIST_CAMERA)
         gripper = self.gripper_state()
         return {
-            "pixels": {WRIST_CAMERA: self._wrist_renderer.render()},
+            "pixels": {name: self._camera_image(name) for name in self.cameras},
             "agent_pos": np.r_[self.data.qpos[self._arm_qpos], gripper].astype(np.float32),
             "ee_pose": np.r_[self.ee_pose(), gripper].astype(np.float32),
         }
+
+    def _camera_image(self, name: str) -> np.ndarray:
+        """The observation camera ``name`` now, uint8 (*image_size, 3)."""
+        renderer = self._camera_renderers.get(name)
+        if renderer is None:
+            renderer = self._camera_renderers[name] = mujoco.Renderer(self.model, *self.image_size)
+        renderer.update_scene(self.data, camera=name)
+        return renderer.render()
 
     def _info(
         self, joint_action: np.ndarray, pos_err: float, rot_err: float, success: bool
