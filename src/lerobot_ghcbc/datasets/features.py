@@ -5,8 +5,8 @@ import numpy as np
 from lerobot_ghcbc.constants import (
     ACTION,
     OBS_EE_POSE,
+    OBS_IMAGES,
     OBS_STATE,
-    OBS_WRIST_IMAGE,
     REFERENCE_EE_POSE,
     REFERENCE_STATE,
     STEPS_SINCE_TOGGLE,
@@ -19,6 +19,7 @@ from lerobot_ghcbc.world import (
     ACTION_DIM,
     ACTION_NAMES,
     ACTION_SPACES,
+    DEFAULT_CAMERAS,
     EE_POSE_DIM,
     EE_POSE_NAMES,
     GRIPPER_INDEX,
@@ -41,17 +42,17 @@ def annotation_features(state_dim: int = STATE_DIM, ee_pose_dim: int | None = EE
 
 
 def sawyer_features(
-    action_space: str, use_videos: bool = True, image_size: tuple[int, int] = WRIST_IMAGE_SIZE
+    action_space: str,
+    use_videos: bool = True,
+    image_size: tuple[int, int] = WRIST_IMAGE_SIZE,
+    cameras: tuple[str, ...] = DEFAULT_CAMERAS,
 ) -> dict[str, dict]:
     """All features of a recorded Sawyer demonstration dataset for `action_space` ("ee_pose" | "joint"),
-    with wrist frames of `image_size` (height, width)."""
+    with frames of `image_size` (height, width) from each of `cameras` (`observation.images.<name>`)."""
     check_choice("action_space", action_space, ACTION_SPACES)
+    image = {"dtype": "video" if use_videos else "image", "shape": (*image_size, 3)}
     return {
-        OBS_WRIST_IMAGE: {
-            "dtype": "video" if use_videos else "image",
-            "shape": (*image_size, 3),
-            "names": ["height", "width", "channels"],
-        },
+        **{f"{OBS_IMAGES}.{name}": {**image, "names": ["height", "width", "channels"]} for name in cameras},
         OBS_STATE: {"dtype": "float32", "shape": (STATE_DIM,), "names": list(STATE_NAMES)},
         OBS_EE_POSE: {"dtype": "float32", "shape": (EE_POSE_DIM,), "names": list(EE_POSE_NAMES)},
         ACTION: {"dtype": "float32", "shape": (ACTION_DIM,), "names": list(ACTION_NAMES[action_space])},

@@ -23,8 +23,8 @@ from lerobot_ghcbc.constants import (
     ACTION,
     ACTION_SPACES,
     OBS_EE_POSE,
+    OBS_IMAGES,
     OBS_STATE,
-    OBS_WRIST_IMAGE,
     RECORDING_INFO,
     TASKS,
     WRIST_CAMERA,
@@ -43,7 +43,14 @@ from lerobot_ghcbc.envs.perturbations import check_image_size
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.experts.rollout import rollout
 from lerobot_ghcbc.segments import DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD
-from lerobot_ghcbc.world import GRIPPER_INDEX, WRIST_IMAGE_SIZE, check_choice
+from lerobot_ghcbc.world import (
+    CAMERAS,
+    DEFAULT_CAMERAS,
+    GRIPPER_INDEX,
+    WRIST_IMAGE_SIZE,
+    check_choice,
+    parse_cameras,
+)
 
 IMAGE_MODES = ("video", "png")
 # AV1 (LeRobot's default codec) through PyAV: available offline here and ~10x smaller than PNG.
@@ -56,7 +63,7 @@ class Episode:
 
     seed: int
     task: str
-    wrist: list[np.ndarray] = field(default_factory=list)  # (120, 160, 3) uint8 each
+    images: dict[str, list[np.ndarray]] = field(default_factory=dict)  # camera -> (120, 160, 3) uint8 each
     state: list[np.ndarray] = field(default_factory=list)  # (8,) joints + gripper
     ee_pose: list[np.ndarray] = field(default_factory=list)  # (8,) xyz + quat xyzw + gripper
     ee_action: list[np.ndarray] = field(default_factory=list)  # (8,) commanded EE pose + gripper
@@ -64,7 +71,12 @@ class Episode:
     success: bool = False
 
     def __len__(self) -> int:
-        return len(self.wrist)
+        return len(self.state)
+
+    @property
+    def wrist(self) -> list[np.ndarray]:
+        """The wrist camera's frames."""
+        return self.images.get(WRIST_CAMERA, [])
 
 
 def make_env(
@@ -73,6 +85,7 @@ def make_env(
     lighting: str = "default",
     image_size: tuple[int, int] = WRIST_IMAGE_SIZE,
     episode_length: int | None = None,
+    cameras: tuple[str, ...] = DEFAULT_CAMERAS,
 ):
     from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
 
@@ -83,6 +96,7 @@ def make_env(
         render_mode="rgb_array",
         image_size=image_size,
         max_episode_steps=episode_length,
+        cameras=cameras,
     )
 
 
@@ -90,7 +104,8 @@ def run_expert_episode(env, expert, seed: int) -> Episode:
     """Roll the expert out from `env.reset(seed=seed)` until success or the env's step limit."""
     episode = Episode(seed=seed, task="")
     for step in rollout(env, expert, seed):
-        episode.wrist.append(step.obs["pixels"][WRIST_CAMERA])
+        for name, image in step.obs["pixels"].items():
+            episode.images.setdefault(name, []).append(image)
         episode.state.append(step.obs["agent_pos"])
         episode.ee_pose.append(step.obs["ee_pose"])
         episode.ee_action.append(step.action)
@@ -107,7 +122,7 @@ def episode_frames(episode: Episode, action_space: str) -> list[dict]:
     annotations = annotate_episode(actions, state, ee_pose)
     return [
         {
-            OBS_WRIST_IMAGE: episode.wrist[t],
+            **{f"{OBS_IMAGES}.{name}": frames[t] for name, frames in episode.images.items()},
             OBS_STATE: state[t],
             OBS_EE_POSE: ee_pose[t],
             ACTION: actions[t],
@@ -132,7 +147,8 @@ class RecordConfig:
     push_to_hub: bool = False
     max_seed_tries: int | None = None  # default: 2 x num_episodes + 10
     progress: bool = True
-    image_size: tuple[int, int] = WRIST_IMAGE_SIZE  # (height, width) of the wrist frames
+    image_size: tuple[int, int] = WRIST_IMAGE_SIZE  # (height, width) of every camera's frames
+    cameras: tuple[str, ...] = DEFAULT_CAMERAS  # env cameras, each -> observation.images.<name>
     episode_length: int | None = None  # env step limit while recording; None: the task's default
     carry_height: float | None = None  # sort expert's carry height (m); None: its default
 
@@ -150,6 +166,7 @@ class RecordConfig:
                 f"--vcodec {self.vcodec!r} is not a video encoder of this PyAV build; use e.g. {DEFAULT_VCODEC}"
             )
         self.image_size = check_image_size(self.image_size, "--image-size")
+        self.cameras = parse_cameras("--cameras", self.cameras)
         if self.episode_length is not None and self.episode_length < 1:
             raise ValueError(f"--episode-length must be >= 1 env steps, got {self.episode_length}")
         if self.carry_height is not None:
@@ -187,7 +204,7 @@ def record(cfg: RecordConfig) -> dict:
     check_output_root(cfg.root, cfg.overwrite)  # fail before building the env
     from lerobot_ghcbc.experts import make_expert
 
-    env = make_env(cfg.task, image_size=cfg.image_size, episode_length=cfg.episode_length)
+    env = make_env(cfg.task, image_size=cfg.image_size, episode_length=cfg.episode_length, cameras=cfg.cameras)
     expert = make_expert(cfg.task, **cfg.expert_options)
     fps = round(1.0 / env.unwrapped.control_dt)
     use_videos = cfg.images == "video"
@@ -197,7 +214,9 @@ def record(cfg: RecordConfig) -> dict:
         dataset = LeRobotDataset.create(
             repo_id=cfg.repo_id,
             fps=fps,
-            features=sawyer_features(cfg.action_space, use_videos=use_videos, image_size=cfg.image_size),
+            features=sawyer_features(
+                cfg.action_space, use_videos=use_videos, image_size=cfg.image_size, cameras=cfg.cameras
+            ),
             root=staging,
             robot_type="sawyer",
             use_videos=use_videos,
@@ -239,6 +258,7 @@ def record(cfg: RecordConfig) -> dict:
             "images": cfg.images,
             "vcodec": cfg.vcodec if use_videos else None,
             "image_size": list(cfg.image_size),
+            "cameras": list(cfg.cameras),
             # Evaluate with the same limit (`--env.episode_length`); None: the task's default.
             "episode_length": cfg.episode_length,
             "expert_options": expert.options(),
@@ -289,7 +309,12 @@ def build_parser() -> argparse.ArgumentParser:
         nargs=2,
         metavar=("H", "W"),
         default=list(WRIST_IMAGE_SIZE),
-        help="wrist image height and width, pixels (evaluate with --env.image_height H --env.image_width W)",
+        help="image height and width of every camera, pixels (evaluate with --env.image_height H --env.image_width W)",
+    )
+    p.add_argument(
+        "--cameras",
+        default=",".join(DEFAULT_CAMERAS),
+        help=f"comma-separated cameras from {', '.join(CAMERAS)}, one video each (evaluate with --env.cameras)",
     )
     p.add_argument(
         "--episode-length",
@@ -328,6 +353,7 @@ def main(argv: list[str] | None = None) -> int:
             images=args.images,
             vcodec=args.vcodec,
             image_size=tuple(args.image_size),
+            cameras=args.cameras,
             episode_length=args.episode_length,
             carry_height=args.carry_height,
             overwrite=args.overwrite,
