@@ -12,7 +12,10 @@ are copied, values unchanged, under today's `observation.ghcbc.*` names (`consta
 Layouts handled (the command prints the `lerobot-train` flags that match what it wrote):
 - no EE pose feature: only the joint reference is written (train with `--policy.pose_input=joint`);
 - the state *is* the EE pose (`--ee-pose-key` equal to `--state-key`): both references are written;
-- any state width and gripper channel (found by its name, else `--gripper-index`).
+- any state width and gripper channel (found by its name, else `--gripper-index`);
+- a gripper command in other units than [0, 1] (e.g. an SO-101's `gripper.pos`, 0-100): the
+  toggle thresholds must then be given in those units; without them the command stops and names
+  both flags with values read off the command's span (60 % / 40 % of it, the paper's 0.6 / 0.4).
 """
 
 import argparse
@@ -50,6 +53,8 @@ PROG = "lerobot-ghcbc-annotate"
 AUTO = "auto"
 NONE = "none"
 OUTPUT_SUFFIX = "_ghcbc"  # default --output-root: <root>_ghcbc beside the source
+# A command within [0, 1] up to this much (teleoperation noise) takes the paper's thresholds.
+UNIT_TOLERANCE = 0.05
 
 
 @dataclass
@@ -73,14 +78,22 @@ def vector_features(features: dict) -> list[str]:
     )
 
 
-def gripper_channel(feature: dict) -> int | None:
-    """Index of the single channel whose name contains "gripper", or None."""
+def channel_names(feature: dict) -> list | None:
+    """The channel names of a vector feature (LeRobot's list, or its older {"motors": [...]}), or None."""
     names = feature.get("names")
     if isinstance(names, dict):  # {"motors": [...]}: LeRobot's older layout
         names = next(iter(names.values()), None)
-    if not isinstance(names, list):
-        return None
-    hits = [i for i, name in enumerate(names) if "gripper" in str(name).lower()]
+    return names if isinstance(names, list) else None
+
+
+def gripper_channels(feature: dict) -> list[int]:
+    """Indices of the channels whose name contains "gripper" (none when the channels are unnamed)."""
+    return [i for i, name in enumerate(channel_names(feature) or []) if "gripper" in str(name).lower()]
+
+
+def gripper_channel(feature: dict) -> int | None:
+    """Index of the single channel whose name contains "gripper", or None."""
+    hits = gripper_channels(feature)
     return hits[0] if len(hits) == 1 else None
 
 
@@ -111,8 +124,15 @@ def resolve_keys(
         )
     action_dim = features[action_key]["shape"][0]
     if gripper_index == AUTO:
-        found = gripper_channel(features[action_key])
-        gripper_index = found if found is not None else GRIPPER_INDEX
+        names = channel_names(features[action_key])
+        hits = gripper_channels(features[action_key])
+        if names is not None and len(hits) != 1:  # named channels, but not one gripper: never guess
+            raise UsageError(
+                f"--gripper-index: {len(hits)} channels of {action_key!r} are named 'gripper' "
+                f"({[names[i] for i in hits]} of {names}); expected --gripper-index N, the channel of "
+                "the one gripper GHCBC segments at"
+            )
+        gripper_index = hits[0] if hits else GRIPPER_INDEX
         if not 0 <= gripper_index < action_dim:
             raise UsageError(
                 f"--gripper-index: no channel of {action_key!r} ({action_dim} channels, names "
@@ -167,6 +187,43 @@ def _low_dim_columns(dataset, keys: AnnotationKeys) -> dict[str, np.ndarray]:
     if not np.array_equal(columns["index"], np.arange(len(columns["index"]))):
         raise ValueError("Dataset frames are not stored in index order; cannot align annotations")
     return columns
+
+
+def choose_thresholds(
+    dataset, keys: AnnotationKeys, close: float | None, open_: float | None
+) -> tuple[float, float]:
+    """The (close, open) toggle thresholds: the ones given, else the paper's 0.6 / 0.4 when the
+    gripper command lies in [0, 1]. A command in other units (an SO-101's gripper.pos is 0-100) needs
+    both given in them: refused, naming the flags and values at 60 % / 40 % of the command's span."""
+    if (close is None) != (open_ is None):
+        given, missing = ("close", "open") if open_ is None else ("open", "close")
+        raise UsageError(
+            f"--gripper-{given}-threshold given without --gripper-{missing}-threshold; expected both "
+            "(a hysteresis band in the gripper command's units) or neither"
+        )
+    if close is not None and open_ is not None:
+        if not open_ <= close:
+            raise UsageError(
+                f"--gripper-open-threshold {open_} / --gripper-close-threshold {close}: expected "
+                "open <= close (paper: 0.4 / 0.6 for a command in [0, 1])"
+            )
+        return close, open_
+    actions = np.asarray(_low_dim_columns(dataset, keys)[keys.action_key], dtype=np.float32)
+    command = actions[:, keys.gripper_index]
+    low, high = float(command.min()), float(command.max())
+    if low >= -UNIT_TOLERANCE and high <= 1.0 + UNIT_TOLERANCE:
+        return DEFAULT_CLOSE_THRESHOLD, DEFAULT_OPEN_THRESHOLD
+    span = high - low
+    suggest = (float(f"{low + 0.6 * span:.3g}"), float(f"{low + 0.4 * span:.3g}"))
+    names = channel_names(dataset.meta.features[keys.action_key])
+    named = f" ({names[keys.gripper_index]!r})" if names and keys.gripper_index < len(names) else ""
+    raise UsageError(
+        f"--gripper-close-threshold / --gripper-open-threshold: the gripper command "
+        f"{keys.action_key}[{keys.gripper_index}]{named} spans [{low:.3g}, {high:.3g}], not the [0, 1] the defaults "
+        f"0.6 / 0.4 assume; expected both in its units, e.g. --gripper-close-threshold {suggest[0]:g} "
+        f"--gripper-open-threshold {suggest[1]:g} (60 % / 40 % of its span), and the same "
+        "--policy.gripper_close_threshold / --policy.gripper_open_threshold when training"
+    )
 
 
 def count_toggles(
@@ -344,14 +401,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--gripper-close-threshold",
         type=float,
-        default=DEFAULT_CLOSE_THRESHOLD,
-        help="gripper command that closes (paper: 0.6); train with the same --policy.gripper_close_threshold",
+        default=None,
+        help=f"gripper command that closes, in the command's units (default {DEFAULT_CLOSE_THRESHOLD}, the "
+        "paper's, for a command in [0, 1]; required otherwise); train with the same "
+        "--policy.gripper_close_threshold",
     )
     p.add_argument(
         "--gripper-open-threshold",
         type=float,
-        default=DEFAULT_OPEN_THRESHOLD,
-        help="gripper command that opens (paper: 0.4); train with the same --policy.gripper_open_threshold",
+        default=None,
+        help=f"gripper command that opens, in the command's units (default {DEFAULT_OPEN_THRESHOLD}, the "
+        "paper's, for a command in [0, 1]; required otherwise); train with the same "
+        "--policy.gripper_open_threshold",
     )
     p.add_argument(
         "--overwrite", action="store_true", help="replace an existing --output-root dataset (nothing else)"
@@ -397,17 +458,15 @@ def main(argv: list[str] | None = None) -> int:
         keys = resolve_keys(
             dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
         )
-        thresholds = (args.gripper_close_threshold, args.gripper_open_threshold)
         if converting := bool(legacy_keys(dataset.meta.features)):  # segmented already: keep its thresholds
             info = read_annotation_info(root) or {}
             thresholds = (
                 info.get("gripper_close_threshold", DEFAULT_CLOSE_THRESHOLD),
                 info.get("gripper_open_threshold", DEFAULT_OPEN_THRESHOLD),
             )
-        if not 0 <= thresholds[1] <= thresholds[0] <= 1:
-            raise UsageError(
-                f"--gripper-open-threshold {thresholds[1]} / --gripper-close-threshold {thresholds[0]}: "
-                "expected 0 <= open <= close <= 1 (paper: 0.4 / 0.6)"
+        else:
+            thresholds = choose_thresholds(
+                dataset, keys, args.gripper_close_threshold, args.gripper_open_threshold
             )
         out = write_annotated(
             dataset, output_root, args.output_repo_id or repo_id, args.overwrite, thresholds, **vars(keys)
@@ -415,6 +474,17 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as e:  # OSError: e.g. a read-only or full --output-root disk
         return fail(PROG, e)
     toggles, low, high = count_toggles(dataset, keys, thresholds)
+    if keys.ee_pose_key is None and args.ee_pose_key == AUTO:
+        others = [
+            k
+            for k in vector_features(dataset.meta.features)
+            if k.startswith("observation.") and k != keys.state_key and k not in ANNOTATION_KEYS
+        ]
+        if others:
+            print(
+                f"note: no {OBS_EE_POSE} feature, so no EE-pose reference was written (GHCBC trains on the "
+                f"joint pose alone); if one of {others} is the EE pose, rerun with --ee-pose-key KEY"
+            )
     if converting:
         print(f"Converted the GHCBC annotations of {root} to {', '.join(ANNOTATION_KEYS)} in {out}")
     else:
