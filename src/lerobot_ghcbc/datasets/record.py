@@ -204,7 +204,9 @@ def record(cfg: RecordConfig) -> dict:
     check_output_root(cfg.root, cfg.overwrite)  # fail before building the env
     from lerobot_ghcbc.experts import make_expert
 
-    env = make_env(cfg.task, image_size=cfg.image_size, episode_length=cfg.episode_length, cameras=cfg.cameras)
+    env = make_env(
+        cfg.task, image_size=cfg.image_size, episode_length=cfg.episode_length, cameras=cfg.cameras
+    )
     expert = make_expert(cfg.task, **cfg.expert_options)
     fps = round(1.0 / env.unwrapped.control_dt)
     use_videos = cfg.images == "video"

@@ -32,7 +32,9 @@ def check_camera_fields(config: GHCBCConfig) -> None:
                 f"image_keys={config.image_keys} must name at least one camera, each once "
                 "(e.g. --policy.image_keys='[observation.images.wrist,observation.images.external]'), or be null for all."
             )
-    if config.image_key is not None and (config.image_keys is not None or config.history_image_key is not None):
+    if config.image_key is not None and (
+        config.image_keys is not None or config.history_image_key is not None
+    ):
         raise ValueError(
             f"image_key={config.image_key!r} (one camera only, the earlier releases' field) cannot be combined "
             "with image_keys / history_image_key; drop image_key and set image_keys and history_image_key."
