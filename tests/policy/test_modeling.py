@@ -93,6 +93,60 @@ def test_every_ablation_row_trains_and_acts(tiny_dataset, row):
     assert policy.select_action(observation).shape == (1, 8)
 
 
+# What makes each row that row: the widths of its pose tokens (paper: f_arm = concat(Δa_t, a_t) and
+# f_ee = concat(Δp_t, p_t), 15 each; raw a_t / p_t, 8 each), and which inputs move its latent.
+ROW_TOKENS = {2: [8], 3: [8, 8], 4: [15, 15], 5: [15, 15], 6: [15, 15], 7: [15, 15]}
+# inputs that must move mu (the others must not): future actions for the CVAE (it encodes the chunk
+# to come, as ACT), past actions for HCBC, and for GHCBC (row 7) also the past frames' features
+ROW_LATENT_READS = {
+    2: {"future_actions"},
+    3: {"future_actions"},
+    4: {"future_actions"},
+    5: None,  # no latent at all
+    6: {"history_actions"},
+    7: {"history_actions", "history_vision"},
+}
+
+
+def _moved(model, inputs, key: str) -> bool:
+    """Does changing inputs[key] (where the masks let it be seen) change the latent's mean?"""
+    torch.manual_seed(0)
+    _, (mu, _) = model(inputs)
+    changed = dict(inputs)
+    changed[key] = inputs[key] + 1.0
+    _, (mu_changed, _) = model(changed)
+    return not torch.allclose(mu, mu_changed)
+
+
+@pytest.mark.parametrize("row", sorted(TABLE2_ROWS))
+def test_each_ablation_row_reads_what_its_row_says(tiny_dataset, row):
+    config = dataset_config(tiny_dataset, dropout=0.0, **TABLE2_ROWS[row])
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config, indices=range(10, 18))  # mid-episode: some history
+    inputs = policy.build_training_inputs(batch)
+    assert [x.shape[-1] for x in inputs["gc_inputs"]] == ROW_TOKENS[row]
+    if config.pose_input == "gcbc":  # Δa_t: the first 7 of f_arm are a_t - a_ref, the last 8 are a_t
+        f_arm, reference = inputs["gc_inputs"][0], batch[REFERENCE_STATE]
+        reference = reference[:, -1] if reference.dim() == 3 else reference  # exact mode: a window
+        torch.testing.assert_close(f_arm[:, :7], f_arm[:, 7:14] - reference[:, :7])
+    assert ("history_actions" in inputs) == config.uses_history
+    assert ("history_vision" in inputs) == config.uses_history_images
+    policy.model.train()
+    reads = ROW_LATENT_READS[row]
+    if reads is None:
+        assert policy.model(inputs)[1] == (None, None)
+        assert "kld_loss" not in policy.forward(batch)[1]
+        return
+    if config.uses_history:
+        assert bool(inputs["history_valid"].any()), "the batch must hold some history to test the encoder"
+    for key in ("future_actions", "history_actions", "history_vision"):
+        if key in inputs:
+            assert _moved(policy.model, inputs, key) == (key in reads), key
+    policy.model.eval()  # at inference the CVAE's z is 0 (ACT); HCBC's still comes from the history
+    _, (mu, _) = policy.model(inputs)
+    assert (mu is None) == (config.latent == "cvae")
+
+
 def test_forward_and_select_action_do_not_mutate_inputs(tiny_dataset):
     config = dataset_config(tiny_dataset, history_vision_mode="cached")
     policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats, dataset_meta=tiny_dataset.meta)
