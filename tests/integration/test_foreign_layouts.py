@@ -202,6 +202,38 @@ def drive_checkpoint(checkpoint: Path, layout_name: str, steps: int = 12) -> np.
     return np.stack(actions)
 
 
+def rollout_engine_actions(checkpoint: Path, layout_name: str, steps: int = 12) -> np.ndarray:
+    """The same stream through `lerobot-rollout --strategy.type=base`'s inference engine
+    (`SyncInferenceEngine`, default `--inference.type=sync`), which returns the action reordered to
+    the robot's motor names."""
+    import torch
+    from lerobot.policies.factory import make_pre_post_processors
+    from lerobot.rollout.inference.sync import SyncInferenceEngine
+    from lerobot.utils.feature_utils import build_dataset_frame
+
+    from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+    from tests.integration.layouts import dataset_features
+
+    layout = LAYOUTS[layout_name]
+    policy = GHCBCPolicy.from_pretrained(str(checkpoint))
+    policy.eval()
+    preprocessor, postprocessor = make_pre_post_processors(policy.config, pretrained_path=str(checkpoint))
+    features = dataset_features(layout)
+    engine = SyncInferenceEngine(
+        policy, preprocessor, postprocessor, features, list(features["action"]["names"]),
+        task="pick up the cube and place it in the bowl", device="cpu", robot_type=layout.robot_type,
+    )  # fmt: skip
+    engine.start()
+    engine.reset()
+    torch.manual_seed(0)
+    actions = [
+        engine.get_action(build_dataset_frame(features, robot_obs, "observation")).numpy()
+        for robot_obs, _ in episode_frames(layout, seed=7, n=steps)
+    ]
+    engine.stop()
+    return np.stack(actions)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(LAYOUTS))
 def test_annotate_train_deploy(name, foreign_datasets, tmp_path):
@@ -228,6 +260,8 @@ def test_annotate_train_deploy(name, foreign_datasets, tmp_path):
 
     actions = drive_checkpoint(checkpoint, name)
     assert actions.shape == (12, layout.action_dim) and np.isfinite(actions).all()
+    if name == "so101":  # lerobot-rollout's own engine gives the same actions, motor by motor
+        np.testing.assert_allclose(rollout_engine_actions(checkpoint, name), actions, rtol=1e-5, atol=1e-5)
     # Unnormalised into the robot's units: the SO-101's joint targets are degrees, not z-scores.
     stats = json.loads((tmp_path / "annotated" / "meta" / "stats.json").read_text())["action"]
     low, high = np.asarray(stats["min"]), np.asarray(stats["max"])
