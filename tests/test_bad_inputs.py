@@ -11,13 +11,18 @@ entry points in-process (parsing fails before any work); a few run the installed
 from __future__ import annotations
 
 import hashlib
+import json
 import os
+import shutil
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 
 os.environ["HF_HUB_OFFLINE"] = "1"
@@ -45,6 +50,12 @@ LEGACY = "data/legacy"  # PLAIN as an earlier release annotated it: keys `ghcbc.
 CKPT = "ckpt"  # a GHCBC config.json, as in a checkpoint's pretrained_model/
 NOTES = "notes"  # unrelated files that no --overwrite may delete
 FILE = "file.txt"
+VIDEO = "data/video"  # PLAIN with its camera as an AV1 video, as the recorder writes it
+NO_TOGGLE = "data/no_toggle"  # BARE with an 8-D action whose gripper channel 7 never closes
+DATA_FILE = "data/chunk-000/file-000.parquet"  # every tiny dataset holds one of each
+EPISODES_FILE = "meta/episodes/chunk-000/file-000.parquet"
+VIDEO_FILE = f"videos/{OBS_WRIST_IMAGE}/chunk-000/file-000.mp4"
+RESTORE = "restore it from where the dataset came from"
 TINY = ["--policy.vision_backbone=small_cnn", "--policy.dim_model=32", "--policy.n_heads=2"]
 TRAIN = ["--policy.type=ghcbc", "--dataset.repo_id=local/plain", f"--dataset.root={PLAIN}",
          "--policy.device=cpu", "--policy.push_to_hub=false", "--wandb.enable=false", "--steps=1",
@@ -178,6 +189,194 @@ CASES = {
     "installed-presets": bad("presets", ["gpu"], "argument preset", "choose from", installed=True),
 }  # fmt: skip
 
+
+# -- bad data: broken copies of PLAIN / VIDEO, each checked by every command that reads it -----
+
+
+def _cut(path: Path, keep: float | int) -> None:
+    """Cut a file short: keep a fraction of it (float) or all but `keep` bytes (int, negative)."""
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * keep)] if isinstance(keep, float) else data[:keep])
+
+
+def _edit_info(root: Path, **changes) -> None:
+    info = json.loads((root / "meta/info.json").read_text())
+    for key, value in changes.items():
+        if key.startswith("shape_of_"):
+            info["features"][value[0]]["shape"] = value[1]
+        elif key == "extra_feature":
+            info["features"][value] = {"dtype": "float32", "shape": [3], "names": None}
+        else:
+            info[key] = value
+    (root / "meta/info.json").write_text(json.dumps(info, indent=4))
+
+
+def _set_value(key: str, episode: int, frame: int, value: float) -> Callable[[Path], None]:
+    """Write `value` into every channel of `key` at one frame of the data file."""
+
+    def edit(root: Path) -> None:
+        table = pq.read_table(root / DATA_FILE)
+        column = table.column(key).combine_chunks()
+        values = column.flatten().to_numpy().reshape(len(column), -1).copy()
+        row = np.flatnonzero((table.column("episode_index").to_numpy() == episode)
+                             & (table.column("frame_index").to_numpy() == frame))[0]  # fmt: skip
+        values[row] = value
+        array = pa.FixedSizeListArray.from_arrays(pa.array(values.ravel(), pa.float32()), values.shape[1])
+        table = table.set_column(table.schema.get_field_index(key), key, array)
+        pq.write_table(table, root / DATA_FILE)
+
+    return edit
+
+
+def _retime(fps: int) -> Callable[[Path], None]:
+    """`meta/info.json` and the timestamps say `fps`; the video still plays at the recorded rate."""
+
+    def edit(root: Path) -> None:
+        _edit_info(root, fps=fps)
+        table = pq.read_table(root / DATA_FILE)
+        stamps = pa.array(table.column("frame_index").to_numpy() / fps, pa.float32())
+        pq.write_table(table.set_column(table.schema.get_field_index("timestamp"), "timestamp", stamps),
+                       root / DATA_FILE)  # fmt: skip
+        episodes = pq.read_table(root / EPISODES_FILE)
+        for end in ("from_timestamp", "to_timestamp"):
+            name = f"videos/{OBS_WRIST_IMAGE}/{end}"
+            scaled = pa.array(episodes.column(name).to_numpy() * 10 / fps)
+            episodes = episodes.set_column(episodes.schema.get_field_index(name), name, scaled)
+        pq.write_table(episodes, root / EPISODES_FILE)
+
+    return edit
+
+
+def _as_v21(root: Path) -> None:
+    """The layout LeRobot v2.1 wrote: one parquet per episode, `meta/episodes.jsonl`, `tasks.jsonl`."""
+    info = json.loads((root / "meta/info.json").read_text())
+    table = pq.read_table(root / DATA_FILE)
+    shutil.rmtree(root / "meta/episodes")
+    (root / DATA_FILE).unlink()
+    (root / "meta/tasks.parquet").unlink()
+    lines = []
+    for ep in sorted(set(table.column("episode_index").to_pylist())):
+        rows = table.filter(pa.compute.equal(table.column("episode_index"), ep))
+        pq.write_table(rows, root / f"data/chunk-000/episode_{ep:06d}.parquet")
+        lines.append(json.dumps({"episode_index": ep, "tasks": ["t"], "length": rows.num_rows}))
+    (root / "meta/episodes.jsonl").write_text("\n".join(lines) + "\n")
+    (root / "meta/tasks.jsonl").write_text(json.dumps({"task_index": 0, "task": "t"}) + "\n")
+    info.update(codebase_version="v2.1", total_chunks=1, chunks_size=1000,
+                data_path="data/chunk-{episode_chunk:03d}/episode_{episode_index:06d}.parquet")  # fmt: skip
+    (root / "meta/info.json").write_text(json.dumps(info, indent=4))
+
+
+# name: (the dataset it is a copy of, what breaks it, what the last line must hold)
+BROKEN: dict[str, tuple[str, Callable[[Path], None], tuple[str, ...]]] = {
+    "video-cut": (VIDEO, lambda r: _cut(r / VIDEO_FILE, 0.5), (VIDEO_FILE, "cut short", RESTORE)),
+    "video-tail": (VIDEO, lambda r: _cut(r / VIDEO_FILE, -40), (VIDEO_FILE, "cut short", RESTORE)),
+    "video-empty": (VIDEO, lambda r: _cut(r / VIDEO_FILE, 0.0), (VIDEO_FILE, "not a readable video", RESTORE)),
+    "video-missing": (VIDEO, lambda r: (r / VIDEO_FILE).unlink(), (VIDEO_FILE, "is missing", RESTORE)),
+    "video-fps": (VIDEO, _retime(20), (VIDEO_FILE, "plays at 10 fps", "fps=20", '"fps": 10')),
+    "video-shape": (
+        VIDEO, lambda r: _edit_info(r, shape_of_=(OBS_WRIST_IMAGE, [64, 64, 3])),
+        (VIDEO_FILE, "32x32 pixels", OBS_WRIST_IMAGE, '"shape": [32, 32, 3]'),
+    ),
+    "parquet-missing": (PLAIN, lambda r: (r / DATA_FILE).unlink(), (DATA_FILE, "is missing", "episode 0-1", RESTORE)),
+    "parquet-cut": (PLAIN, lambda r: _cut(r / DATA_FILE, 0.5), (DATA_FILE, "not a readable parquet file", RESTORE)),
+    "parquet-tail": (PLAIN, lambda r: _cut(r / DATA_FILE, -3), (DATA_FILE, "not a readable parquet file", RESTORE)),
+    "episodes-cut": (PLAIN, lambda r: _cut(r / EPISODES_FILE, 0.5), (EPISODES_FILE, "not a readable parquet", RESTORE)),
+    "info-json": (PLAIN, lambda r: _cut(r / "meta/info.json", 0.5), ("meta/info.json", "not readable JSON", RESTORE)),
+    "info-fps": (PLAIN, lambda r: _edit_info(r, fps=30), ("meta/info.json fps=30", DATA_FILE, "(10 fps)", '"fps"')),
+    "info-shape": (
+        PLAIN, lambda r: _edit_info(r, shape_of_=(OBS_STATE, [9])),
+        (f"features['{OBS_STATE}'] has shape [9]", DATA_FILE, '"shape": [8]'),
+    ),
+    "info-feature": (
+        PLAIN, lambda r: _edit_info(r, extra_feature="observation.force"),
+        ("'observation.force'", DATA_FILE, "no such column", 'remove it from "features"'),
+    ),
+    "info-episodes": (
+        PLAIN, lambda r: _edit_info(r, total_episodes=3), ("total_episodes=3", "lists 2 episodes", '"total_episodes": 2')
+    ),
+    "info-frames": (
+        PLAIN, lambda r: _edit_info(r, total_frames=15), ("total_frames=15", "hold 14 frames", '"total_frames": 14')
+    ),
+    "nan-action": (
+        PLAIN, _set_value(ACTION, 1, 2, np.nan),
+        (DATA_FILE, "NaN in 'action' at episode 1, frame 2", "lerobot-edit-dataset", '--operation.episode_indices "[1]"'),
+    ),
+    "inf-state": (
+        PLAIN, _set_value(OBS_STATE, 0, 5, np.inf),
+        (DATA_FILE, "inf in 'observation.state' at episode 0, frame 5", "delete_episodes", '"[0]"'),
+    ),
+    "nan-video-dataset": (
+        VIDEO, _set_value(OBS_EE_POSE, 0, 0, np.nan), (DATA_FILE, "NaN in 'observation.ee_pose'", "lerobot-edit-dataset")
+    ),
+    "v21": (
+        PLAIN, _as_v21,
+        ("LeRobot v2.1 dataset", "codebase_version 'v2.1'", "meta/episodes.jsonl",
+         "python -m lerobot.scripts.convert_dataset_v21_to_v30", "--push-to-hub=false", "_old"),
+    ),
+}  # fmt: skip
+SHOWN_BY_VIEW = {
+    "nan-action",
+    "inf-state",
+    "nan-video-dataset",
+}  # the viewer draws NaN, it does not refuse it
+
+
+def broken(name: str) -> str:
+    return f"data/broken/{name}"
+
+
+def _bad_data_cases() -> dict[str, Bad]:
+    cases = {}
+    for name, (_, _, expect) in BROKEN.items():
+        root = broken(name)
+        cases[f"data-{name}-annotate"] = bad(
+            "annotate", ["--root", root, "--output-root", "out/a"], "--root", *expect
+        )
+        cases[f"data-{name}-train"] = bad(
+            "lerobot-train",
+            [*TRAIN[:2], f"--dataset.root={root}", *TRAIN[3:]],
+            f"--dataset.root {root}",
+            *expect,
+        )
+        if name not in SHOWN_BY_VIEW:
+            cases[f"data-{name}-view"] = bad(
+                "view", ["--root", root, "--output-dir", "out/v"], "--root", *expect
+            )
+    return cases
+
+
+CASES.update(_bad_data_cases())
+CASES.update({
+    # PLAIN's episodes have 8 and 6 frames; the chunk and the history window are 20 by default.
+    "data-short-chunk-train": bad(
+        "lerobot-train", [*TRAIN, *TINY, "--policy.history_length=4"], "episode 1", DATA_FILE, "6 frames",
+        "--policy.chunk_size=20", "to at most 6", '--operation.episode_indices "[0, 1]"',
+    ),
+    "data-short-history-train": bad(
+        "lerobot-train", [*TRAIN, *TINY, "--policy.chunk_size=4"], "episode 1", "--policy.history_length=20",
+        "to at most 6", "lerobot-edit-dataset",
+    ),
+    "data-short-selected-train": bad(
+        "lerobot-train", [*TRAIN, *TINY, "--policy.chunk_size=4", "--policy.history_length=7", "--dataset.episodes=[1]"],
+        "episode 1", "6 frames", "--policy.history_length=7", '"[1]"',
+    ),
+    "data-no-toggle-annotate": bad(
+        "annotate", ["--root", NO_TOGGLE, "--output-root", "out/a"], "--gripper-index 7", "never toggles",
+        "spans [0, 0.2]", "--allow-no-toggles", "nothing was written",
+    ),
+    "installed-data-video-cut-train": bad(
+        "lerobot-train", [*TRAIN[:2], f"--dataset.root={broken('video-cut')}", *TRAIN[3:]], VIDEO_FILE, "cut short",
+        installed=True,
+    ),
+    "installed-data-nan-annotate": bad(
+        "annotate", ["--root", broken("nan-action"), "--output-root", "out/a"], DATA_FILE, "NaN in 'action'",
+        installed=True,
+    ),
+    "installed-data-v21-view": bad(
+        "view", ["--root", broken("v21"), "--output-dir", "out/v"], "convert_dataset_v21_to_v30", installed=True
+    ),
+})  # fmt: skip
+
 SCRIPTS = {
     "record": "lerobot-ghcbc-record",
     "annotate": "lerobot-ghcbc-annotate",
@@ -185,24 +384,32 @@ SCRIPTS = {
 }
 
 
-def _tiny_dataset(root: Path, annotated: bool, legacy: bool = False) -> None:
+def _tiny_dataset(
+    root: Path, annotated: bool, legacy: bool = False, video: bool = False, gripper: float | None = None
+) -> None:
     """Two short episodes; `annotated`: our layout with annotations (`legacy`: under their earlier
-    keys), else another robot's (4-D state)."""
+    keys), else another robot's (4-D state; with a constant `gripper` command, an 8-D action);
+    `video`: the camera as a video."""
     state_dim = 8 if annotated else 4
+    action_dim = 8 if annotated or gripper is not None else state_dim
     camera = OBS_WRIST_IMAGE if annotated else "observation.image"
     features = {
-        camera: {"dtype": "image", "shape": (32, 32, 3), "names": ["height", "width", "channels"]},
+        camera: {
+            "dtype": "video" if video else "image",
+            "shape": (32, 32, 3),
+            "names": ["height", "width", "channels"],
+        },
         OBS_STATE: {"dtype": "float32", "shape": (state_dim,), "names": None},
-        ACTION: {"dtype": "float32", "shape": (state_dim,), "names": None},
+        ACTION: {"dtype": "float32", "shape": (action_dim,), "names": None},
     }
     if annotated:
         features[OBS_EE_POSE] = {"dtype": "float32", "shape": (8,), "names": None}
     rng = np.random.default_rng(0)
     episodes = []
     for length in (8, 6):
-        ep = {k: rng.normal(size=(length, 8 if k == OBS_EE_POSE else state_dim)).astype(np.float32)
+        ep = {k: rng.normal(size=(length, {OBS_EE_POSE: 8, ACTION: action_dim}.get(k, state_dim))).astype(np.float32)
               for k in (OBS_STATE, ACTION, OBS_EE_POSE)}  # fmt: skip
-        ep[ACTION][:, -1] = np.arange(length) >= 3  # the gripper closes at step 3
+        ep[ACTION][:, -1] = np.arange(length) >= 3 if gripper is None else np.linspace(0, gripper, length)
         if annotated:
             notes = segment_annotations(ep[ACTION][:, -1], ep[OBS_STATE], ep[OBS_EE_POSE])
             old = {new: old for old, new in LEGACY_ANNOTATION_KEYS.items()}
@@ -212,7 +419,7 @@ def _tiny_dataset(root: Path, annotated: bool, legacy: bool = False) -> None:
         keys = [k for k in (*ANNOTATION_KEYS, *LEGACY_ANNOTATION_KEYS) if k in episodes[0]]
         features.update({k: {"dtype": "float32", "shape": (episodes[0][k].shape[1],), "names": None}
                          for k in keys})  # fmt: skip
-    ds = LeRobotDataset.create("local/tiny", fps=10, features=features, root=root, use_videos=False)
+    ds = LeRobotDataset.create("local/tiny", fps=10, features=features, root=root, use_videos=video)
     for ep in episodes:
         for t in range(len(ep[ACTION])):
             frame = {k: v[t] for k, v in ep.items() if k in features}
@@ -227,6 +434,11 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     _tiny_dataset(ws / PLAIN, annotated=True)
     _tiny_dataset(ws / BARE, annotated=False)
     _tiny_dataset(ws / LEGACY, annotated=True, legacy=True)
+    _tiny_dataset(ws / VIDEO, annotated=True, video=True)
+    _tiny_dataset(ws / NO_TOGGLE, annotated=False, gripper=0.2)
+    for name, (source, breaks, _) in BROKEN.items():
+        shutil.copytree(ws / source, ws / broken(name))
+        breaks(ws / broken(name))
     (ws / BARE / "notes.txt").write_text("not written by LeRobot")  # so --overwrite must refuse it
     (ws / NOTES).mkdir()
     (ws / NOTES / "thesis.tex").write_text("irreplaceable")
@@ -315,8 +527,8 @@ def test_bad_input(name: str, workspace: Path, monkeypatch: pytest.MonkeyPatch, 
     assert tree_hashes(workspace) == before, f"{name} changed files outside out/"
 
 
-def test_at_least_thirty_cases_over_every_cli() -> None:
-    assert len(CASES) >= 30
+def test_at_least_eighty_cases_over_every_cli() -> None:
+    assert len(CASES) >= 80
     assert {case.cli for case in CASES.values()} == {
         "record", "annotate", "view", "presets", "lerobot-train", "lerobot-eval"
     }  # fmt: skip

@@ -34,6 +34,7 @@ from lerobot_ghcbc.constants import (
     OBS_STATE,
     RECORDING_INFO,
 )
+from lerobot_ghcbc.datasets.check import check_dataset
 from lerobot_ghcbc.datasets.features import annotate_episode, write_annotation_info
 from lerobot_ghcbc.datasets.storage import (
     INFO_FILE,
@@ -239,6 +240,25 @@ def count_toggles(
     return toggles, float(command.min()), float(command.max())
 
 
+def check_toggles(
+    dataset, keys: AnnotationKeys, thresholds: tuple[float, float], allow_none: bool = False
+) -> None:
+    """Refuse a gripper channel that never toggles in any episode (unless ``allow_none``): GHCBC's
+    references would all be the episodes' first poses, which is almost always a wrong
+    ``--gripper-index`` or thresholds in the wrong units, not a task without grasps."""
+    toggles, low, high = count_toggles(dataset, keys, thresholds)
+    if toggles or allow_none:
+        return
+    raise UsageError(
+        f"--gripper-index {keys.gripper_index}: {keys.action_key}[{keys.gripper_index}] never toggles the gripper "
+        f"in {dataset.meta.total_episodes} episodes (it spans [{low:.3g}, {high:.3g}]; closing needs a command "
+        f"above --gripper-close-threshold {thresholds[0]:g}, opening one below --gripper-open-threshold "
+        f"{thresholds[1]:g}), so every reference would be the episode's first pose; expected the gripper "
+        "command's channel (--gripper-index N) or thresholds in its units, or --allow-no-toggles for a task "
+        "that never grips; nothing was written"
+    )
+
+
 def annotate_dataset(
     repo_id: str,
     root: Path,
@@ -417,6 +437,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--overwrite", action="store_true", help="replace an existing --output-root dataset (nothing else)"
     )
+    p.add_argument(
+        "--allow-no-toggles",
+        action="store_true",
+        help="annotate even if the gripper command never toggles (every reference is the episode's first pose)",
+    )
     p.add_argument("--action-key", default=ACTION, help="feature holding the gripper command")
     p.add_argument(
         "--gripper-index",
@@ -454,6 +479,8 @@ def main(argv: list[str] | None = None) -> int:
         # Checked before reading the source, so a refused output costs nothing.
         output_root = check_output_root(output_root, args.overwrite, "--output-root")
         check_separate(root, output_root)
+        if (root / INFO_FILE).is_file():  # else load_dataset names what is missing
+            check_dataset(root, repo_id)  # files whole and consistent, no NaN: before anything is written
         dataset = load_dataset(repo_id, root)
         keys = resolve_keys(
             dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
@@ -468,6 +495,8 @@ def main(argv: list[str] | None = None) -> int:
             thresholds = choose_thresholds(
                 dataset, keys, args.gripper_close_threshold, args.gripper_open_threshold
             )
+        if not converting:
+            check_toggles(dataset, keys, thresholds, args.allow_no_toggles)
         out = write_annotated(
             dataset, output_root, args.output_repo_id or repo_id, args.overwrite, thresholds, **vars(keys)
         )
@@ -491,11 +520,10 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"Wrote the annotated dataset to {out} ({toggles} gripper toggles on {keys.action_key}[{keys.gripper_index}])"
         )
-    if toggles == 0 and not converting:
+    if toggles == 0 and not converting:  # only with --allow-no-toggles
         print(
-            f"note: no gripper toggle found: {keys.action_key}[{keys.gripper_index}] spans [{low:.3g}, {high:.3g}], "
-            f"the toggles need a command above {thresholds[0]} / below {thresholds[1]}; "
-            "check --gripper-index"
+            f"note: no gripper toggle ({keys.action_key}[{keys.gripper_index}] spans [{low:.3g}, {high:.3g}]): "
+            "every frame's reference is its episode's first pose (--allow-no-toggles)"
         )
     print(
         "Train on it with: lerobot-train --policy.type=ghcbc "

@@ -13,6 +13,7 @@ import numpy as np
 
 from lerobot_ghcbc.constants import ACTION, OBS_EE_POSE, OBS_WRIST_IMAGE
 from lerobot_ghcbc.datasets.annotate import AUTO, gripper_channel, load_dataset, vector_features
+from lerobot_ghcbc.datasets.check import check_dataset, is_dataset_dir
 from lerobot_ghcbc.errors import HelpFormatter, UsageError, fail
 from lerobot_ghcbc.world import GRIPPER_INDEX
 
@@ -126,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
             raise UsageError(
                 f"--output-dir {args.output_dir} is a file; expected a directory (or a new path)"
             )
+        if is_dataset_dir(args.root):  # files whole and consistent (NaN is shown, not refused)
+            check_dataset(args.root, args.repo_id, check_finite=False)
         dataset = load_dataset(args.repo_id or f"local/{args.root.name}", args.root)
         episode = load_episode(dataset, args.episode, args.image_key, args.ee_pose_key)
         args.output_dir.mkdir(parents=True, exist_ok=True)
