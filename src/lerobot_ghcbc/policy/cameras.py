@@ -13,14 +13,24 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
-from lerobot.configs.types import FeatureType
+from lerobot.configs.types import FeatureType, PolicyFeature
 
 from lerobot_ghcbc.constants import OBS_WRIST_IMAGE
 
-if TYPE_CHECKING:
-    from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+
+class GHCBCConfig(Protocol):
+    """The fields of ``configuration_ghcbc.GHCBCConfig`` read here (no import: no cycle)."""
+
+    image_key: str | None
+    image_keys: list[str] | None
+    history_image_key: str | None
+    input_features: dict[str, PolicyFeature]
+    resize_shape: tuple[int, int] | None
+
+    @property
+    def uses_history_images(self) -> bool: ...
 
 
 def check_camera_fields(config: GHCBCConfig) -> None:
