@@ -290,18 +290,12 @@ def test_policy_that_disagrees_with_the_dataset_stops_before_step_1(foreign_data
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="GHCBCConfig.check_dataset_annotations compares the thresholds recorded in "
-    "meta/ghcbc_annotations.json but not its gripper_index: an in-range wrong --policy.gripper_index "
-    "trains silently (policy side; remove this marker once it is compared)",
-)
 def test_wrong_gripper_index_in_range_stops_before_step_1(foreign_datasets, tmp_path):
     """The eef_pose dataset was segmented on channel 0; a policy told channel 3 (in range of every
     vector, so no shape check catches it) must stop while lerobot-train parses, naming the flag."""
     source = foreign_datasets["eef_pose"]
     done = annotate(source, tmp_path / "annotated", *LAYOUTS["eef_pose"].annotate_args)
-    flags = [f for f in printed_train_flags(done.stdout) if "gripper_index" not in f]
+    flags = [f for f in printed_train_flags(done.stdout) if not f.startswith("--policy.gripper_index=")]
     out = tmp_path / "train"
     proc = run_cli("lerobot-train", *train_args([*flags, "--policy.gripper_index=3"], out), check=False)
     assert proc.returncode != 0 and "--policy.gripper_index" in last_line(proc)

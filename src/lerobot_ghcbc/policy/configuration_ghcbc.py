@@ -414,6 +414,14 @@ class GHCBCConfig(PreTrainedConfig):
                 f"convert it once with `lerobot-ghcbc-annotate --root {root} --output-root {root}_ghcbc` "
                 f"(it renames them to {list(ANNOTATION_KEYS)}), then train with --dataset.root={root}_ghcbc."
             )
+        recorded_index = (annotation_info or {}).get("gripper_index")
+        if self.annotation_keys() and recorded_index is not None and recorded_index != self.gripper_index:
+            raise ValueError(
+                f"gripper_index={self.gripper_index}, but the dataset at {root} was segmented on gripper "
+                f"channel {recorded_index}: the policy would toggle on another channel than its training "
+                f"references did; pass --policy.gripper_index={recorded_index}, or re-annotate with "
+                f"lerobot-ghcbc-annotate --gripper-index {self.gripper_index}."
+            )
         if annotation_info is not None and self.annotation_keys():
             recorded = (
                 annotation_info.get("gripper_close_threshold"),
