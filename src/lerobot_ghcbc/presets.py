@@ -83,6 +83,8 @@ PRESETS: dict[str, dict[str, object]] = {
 
 
 def _fmt(value: object) -> str:
+    if isinstance(value, tuple | list):  # draccus reads a sequence as [a,b]: no space, one shell word
+        return "[" + ",".join(map(_fmt, value)) + "]"
     return "null" if value is None else str(value)
 
 

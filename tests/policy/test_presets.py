@@ -72,3 +72,13 @@ def test_cli_prints_act_flags_with_ghcbc_schedule(capsys) -> None:
     printed = capsys.readouterr().out.split()
     assert "--policy.chunk_size=20" in printed and "--scheduler.type=cosine_decay_with_warmup" in printed
     assert printed[-len(matching_schedule_flags("cpu")) :] == matching_schedule_flags("cpu")
+
+
+def test_a_sequence_field_is_one_shell_word_draccus_reads() -> None:
+    from lerobot_ghcbc.presets import _fmt
+
+    assert _fmt((96, 128)) == "[96,128]" and _fmt(None) == "null"
+    (flag,) = [f"--resize_shape={_fmt((96, 128))}"]
+    assert " " not in flag  # `$(python -m lerobot_ghcbc.presets ...)` splits on spaces
+    config = draccus.parse(GHCBCConfig, args=[flag, "--vision_backbone=small_cnn"])
+    assert config.resize_shape == (96, 128)
