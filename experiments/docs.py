@@ -165,6 +165,35 @@ def loading_table(data: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+def seeds_table(summary: dict[str, Any]) -> str:
+    """Per task: GHCBC and the stronger baseline pooled over training seeds, the per-seed
+    differences, and the history test (encoder z against z = 0 on the same test episodes)."""
+    rows = [
+        "| task | seeds | GHCBC, pooled test | stronger baseline, pooled test | difference per seed (mean, 95 % CI over seeds) | encoder z / z = 0 | discordant (z only / zero only) | McNemar p |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for task, entries in summary.items():
+        g = entries.get("ghcbc") or {}
+        pooled, comp, hist = g.get("pooled_test"), g.get("comparison"), g.get("history_effect")
+        if not pooled or not comp:
+            continue
+        base = entries[comp["stronger_baseline"]]["pooled_test"]
+        diff = comp["per_seed_difference"]
+        ci = f", {diff['ci95'][0]:+.1f} to {diff['ci95'][1]:+.1f}" if "ci95" in diff else ""
+        per_seed = " / ".join(f"{d:+.1f}" for d in diff["per_seed"])
+        history = ("–", "–", "–") if not hist else (
+            f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} %", f"{hist['discordant'][0]} / {hist['discordant'][1]}",
+            f"{hist['p_value']:.2f}",
+        )  # fmt: skip
+        rows.append(
+            f"| {task} | {pooled['n_seeds']} | {pooled['pc_success']:.0f} % ({pooled['ci95'][0]:.0f}–"
+            f"{pooled['ci95'][1]:.0f}), n = {pooled['n_episodes']} | {comp['stronger_baseline']} "
+            f"{base['pc_success']:.0f} % ({base['ci95'][0]:.0f}–{base['ci95'][1]:.0f}) | {per_seed} "
+            f"(mean {diff['mean']:+.1f}{ci}) | {history[0]} | {history[1]} | {history[2]} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
 # ------------------------------------------------------------------------------------------- targets
 
 
@@ -185,6 +214,7 @@ TABLES = {
     t.name: t
     for t in [
         Table("headline", SUMMARY, res.headline_table),
+        Table("seeds", SUMMARY, seeds_table),
         Table("ablation", SUMMARY, res.ablation_table),
         Table("failures", SUMMARY, res.failures_table),
         Table("listing", SUMMARY, res.listing_table),

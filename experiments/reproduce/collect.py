@@ -42,6 +42,8 @@ from experiments.reproduce.results import (
     wilson_interval,
     write_atomic,
 )
+from experiments.reproduce.seeds import attach_seeds
+from experiments.reproduce.stats import plateaued, select_confirmed
 from experiments.reproduce.train import train_command
 
 
@@ -178,9 +180,25 @@ def stage_collect(a: Args) -> None:
             **model_facts(run_dir),
             "blind_floor": floors.get(task),
         }
+        confirmed = evaluations(run_dir / "eval_confirm", VAL_SEED)
+        chosen = select_confirmed(points, confirmed) if confirmed else None
         entry = summarise(
-            points, meta, tests, prior, final_step=ckpts[-1][0] if ckpts else None, hours_at_step=hours_at
+            points,
+            meta,
+            tests,
+            prior,
+            final_step=ckpts[-1][0] if ckpts else None,
+            hours_at_step=hours_at,
+            chosen=chosen,
+            plateau=plateaued(points, chosen) if chosen else None,
         )
+        if confirmed:
+            entry["selection"]["confirmed"] = [
+                {"step": c.step, "pc_success": round(c.pc_success, 1), "n_episodes": c.n_episodes}
+                for c in sorted(confirmed.values(), key=lambda c: c.step)
+            ]
+            for c in confirmed.values():
+                copies.append((c.eval_info, a.results_dir / "eval_confirm" / task / pol / f"{c.step:06d}.json"))
         if entry["final_step"] != entry["train_steps"]:
             print(
                 f"[collect] {task}/{pol}: trained to step {entry['train_steps']} but the last evaluated "
@@ -240,11 +258,14 @@ def stage_collect(a: Args) -> None:
     a.results_dir.mkdir(parents=True, exist_ok=True)
     for src, dst in copies:
         copy_portable(src, dst)
+    # Other training seeds, pooled tests, the history effect and the comparison: read from the
+    # copies just written (and carried-over entries' files); other seeds' files are copied too.
+    copies += attach_seeds(a, summary, copy_portable)
     make_portable(a.results_dir / "blind_floor.json")
     # Copies that back no number in summary.json (a forgotten entry, a checkpoint no longer
     # reported) are removed, so results/ stays one consistent snapshot (git keeps the history).
     wanted = {dst.resolve() for _, dst in copies} | kept_files
-    for sub in ("eval", "test", "test_prior", "videos"):
+    for sub in ("eval", "eval_confirm", "test", "test_prior", "videos"):
         files = (p for p in (a.results_dir / sub).rglob("*") if p.is_file())
         for stale in sorted(p for p in files if p.resolve() not in wanted):
             print(f"[collect] removing {rel(stale)}: no entry of summary.json uses it")

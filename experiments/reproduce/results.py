@@ -157,19 +157,23 @@ def summarise(
     prior: dict[int, EvalPoint] | None = None,
     final_step: int | None = None,
     hours_at_step: dict[int, float] | None = None,
+    chosen: EvalPoint | None = None,
+    plateau: bool | None = None,
 ) -> dict[str, Any]:
     """The summary.json entry of one training run.
 
     points: validation evaluations (one per checkpoint); tests / prior: test-seed evaluations by
     step (prior: z = 0 at inference); final_step: the run's last checkpoint (default: the last
-    validated one); hours_at_step: cumulative training hours at each checkpoint.
+    validated one); hours_at_step: cumulative training hours at each checkpoint; chosen / plateau:
+    the selection confirmed on more validation episodes and its plateau test (stats.py), when the
+    run has confirmations (default: the best of `points`, and `is_plateau`).
     `best`/`final`/`ci95_*` are the validation (paper-protocol) numbers, kept for old readers.
     """
     if not points:
         raise ValueError("no evaluated checkpoints to summarise")
     points = sorted(points, key=lambda p: p.step)
     final = points[-1]
-    best = select_best(points)
+    best = chosen or select_best(points)
     final_step = final.step if final_step is None else final_step
     tests = tests or {}
     hours_at_step = hours_at_step or {}
@@ -196,7 +200,7 @@ def summarise(
             "best_step": best.step,
         },
         "test": {"best": result_record(tests.get(best.step)), "final": result_record(tests.get(final_step))},
-        "plateau": is_plateau(points),
+        "plateau": is_plateau(points) if plateau is None else plateau,
         "eval_info": [str(p.eval_info) for p in points],
     }
     if prior is not None:

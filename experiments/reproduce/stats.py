@@ -64,9 +64,10 @@ class Paired:
         return mcnemar_exact(self.only_a, self.only_b)
 
 
-def paired(a: Path, b: Path) -> Paired:
-    """McNemar's table of two evaluations on the same seeds (the seeds both ran)."""
-    sa, sb = episode_successes(a), episode_successes(b)
+def paired(a: Path, b: Path, first_seed: int | None = None) -> Paired:
+    """McNemar's table of two evaluations on the same seeds (the seeds both ran); `first_seed`:
+    lerobot-eval's --seed, for files without per-episode outcomes."""
+    sa, sb = episode_successes(a, first_seed), episode_successes(b, first_seed)
     seeds = sorted(set(sa) & set(sb))
     if not seeds:
         raise ValueError(f"{a} and {b} share no episode seed: they cannot be paired")

@@ -575,3 +575,30 @@ def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
         cli.main([*base, "--tasks", "sort", "--carry-height", "0.4"])
     cli.main([*base, "--tasks", "sort"])  # no option asked: the recorded world is reused
     assert "sort_ee_pose exists, skipping" in capsys.readouterr().out
+
+
+def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp_path: Path) -> None:
+    runs, _, results, paths = _dirs(tmp_path)
+    _fake_run(runs, "sort", "ghcbc", {500: 12, 1000: 15}, 1000, {1000: 90}, {1000: 40})
+    _fake_run(runs, "sort", "ghcbc_seed1001", {500: 16, 1000: 10}, 1000, {500: 80}, {500: 80})
+    _fake_run(runs, "sort", "act", {500: 2, 1000: 12}, 1000, {1000: 55})
+    _fake_run(runs, "sort", "act_seed1001", {500: 9, 1000: 3}, 1000, {500: 70})
+    _fake_run(runs, "sort", "row1", {500: 6, 1000: 13}, 1000, {1000: 50})
+    cli.main(["collect", "--tasks", "sort", "--confirm-episodes", "0", *FAST, *paths])
+    summary = json.loads((results / "summary.json").read_text())
+    g, act = summary["sort"]["ghcbc"], summary["sort"]["act"]
+    assert [(r["seed"], r["selected_step"], r["test"]["pc_success"]) for r in g["per_seed"]] == [
+        (1000, 1000, 90.0),
+        (1001, 500, 80.0),  # its own selection, on its own validation curve
+    ]
+    assert g["pooled_test"] == {"pc_success": 85.0, "ci95": [79.4, 89.3], "n_episodes": 200, "n_seeds": 2}
+    # z = 0 loses 50 episodes the encoder's z wins on seed 1000 and none on seed 1001
+    assert g["history_effect"]["discordant"] == [50, 0] and g["history_effect"]["p_value"] < 1e-6
+    assert act["pooled_test"]["pc_success"] == 62.5  # (55 + 70) / 2: stronger than row 1's 50
+    comparison = g["comparison"]
+    assert comparison["stronger_baseline"] == "act" and comparison["pooled_difference"] == 22.5
+    assert comparison["per_seed_difference"]["per_seed"] == [35.0, 10.0]
+    assert comparison["per_seed_difference"]["same_sign"]
+    # the other seed's eval files are committed beside the default seed's
+    for sub in ("eval", "test", "test_prior"):
+        assert (results / sub / "sort" / "ghcbc_seed1001").is_dir(), sub

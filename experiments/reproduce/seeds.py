@@ -1,0 +1,152 @@
+"""summary.json's fields across training seeds: `per_seed`, `pooled_test`, and in GHCBC's entry its
+`history_effect` and its `comparison` with the stronger baseline, counted over seeds.
+
+The default seed's run is the entry collect already wrote (its curve, selection and tests); other
+seeds' runs (`<policy>_seed<S>`) add a record each, with their eval files copied into results/ so
+every number stays checkable. An entry carried over from an earlier collect (its run is gone)
+keeps its own test files, which are enough to rebuild its seed record.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from experiments.reproduce.common import (
+    DEFAULT_TRAIN_SEED,
+    REPO,
+    TEST_SEED,
+    Args,
+    rel,
+    train_log,
+)
+from experiments.reproduce.evaluate import evaluations, reported_steps
+from experiments.reproduce.results import BASELINES, EvalPoint, read_eval_info, train_hours
+from experiments.reproduce.stats import mcnemar_exact, paired, pooled, seed_difference
+
+
+def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
+    """(seed, run dir) of the runs of `pol` on `task` with a training seed other than the default."""
+    root = a.runs_dir / task
+    found = []
+    for path in sorted(root.glob(f"{pol}_seed*")) if root.exists() else []:
+        tail = path.name.removeprefix(f"{pol}_seed")
+        if path.is_dir() and tail.isdigit():
+            found.append((int(tail), path))
+    return found
+
+
+def _record(seed: int, step: int | None, test: EvalPoint | None, prior: EvalPoint | None, hours: float | None):
+    return {
+        "seed": seed,
+        "selected_step": step,
+        "test": None if test is None else {
+            "pc_success": round(test.pc_success, 1), "n_episodes": test.n_episodes, "eval_info": str(test.eval_info)
+        },
+        "test_zero_z": None if prior is None else {
+            "pc_success": round(prior.pc_success, 1), "n_episodes": prior.n_episodes, "eval_info": str(prior.eval_info)
+        },
+        "train_hours": hours,
+    }  # fmt: skip
+
+
+def _point(record: dict[str, Any] | None) -> EvalPoint | None:
+    if not record or not record.get("eval_info"):
+        return None
+    path = Path(record["eval_info"])
+    return read_eval_info(path if path.is_absolute() else REPO / path, record.get("step") or 0, TEST_SEED)
+
+
+def default_seed_record(entry: dict[str, Any]) -> dict[str, Any]:
+    """The default seed's record, from the entry collect wrote (or carried over)."""
+    step = (entry.get("selection") or {}).get("best_step")
+    test = _point((entry.get("test") or {}).get("best"))
+    prior = _point((entry.get("test_latent_prior") or {}).get("best"))
+    return _record(DEFAULT_TRAIN_SEED, step, test, prior, entry.get("train_hours"))
+
+
+def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path]], name: str, task: str):
+    """One other seed's record from its run on disk; adds its eval files to `copies`."""
+    targets = reported_steps(run_dir, a.confirm_episodes)
+    step = targets[0] if targets else None
+    found: dict[str, EvalPoint | None] = {}
+    for sub in ("test", "test_prior"):
+        point = evaluations(run_dir / sub, TEST_SEED).get(step) if step is not None else None
+        if point is not None:
+            dst = a.results_dir / sub / task / name / f"{point.step:06d}.json"
+            copies.append((point.eval_info, dst))
+            point = EvalPoint(point.step, point.n_episodes, point.n_success, Path(rel(dst)), point.seed)
+        found[sub] = point
+    for sub in ("eval", "eval_confirm"):
+        for point in evaluations(run_dir / sub, 100_000).values():
+            copies.append((point.eval_info, a.results_dir / sub / task / name / f"{point.step:06d}.json"))
+    return _record(seed, step, found["test"], found["test_prior"], train_hours([train_log(run_dir)])[0])
+
+
+def history_effect(records: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Encoder z against z = 0 on the same test seeds, every training seed's episodes together."""
+    pairs = [
+        paired(REPO / r["test"]["eval_info"], REPO / r["test_zero_z"]["eval_info"], TEST_SEED)
+        for r in records
+        if r["test"] and r["test_zero_z"]
+    ]
+    if not pairs:
+        return None
+    n = sum(p.n_episodes for p in pairs)
+    only_a, only_b = sum(p.only_a for p in pairs), sum(p.only_b for p in pairs)
+    return {
+        "pc_encoder_z": round(sum(p.pc_a * p.n_episodes for p in pairs) / n, 1),
+        "pc_zero_z": round(sum(p.pc_b * p.n_episodes for p in pairs) / n, 1),
+        "n_episodes": n,
+        "n_seeds": len(pairs),
+        "discordant": [only_a, only_b],
+        "p_value": round(mcnemar_exact(only_a, only_b), 4),
+        "test": "exact McNemar (two-sided) on seed-paired test episodes, training seeds pooled",
+    }
+
+
+def _tested(records: list[dict[str, Any]]) -> list[EvalPoint]:
+    return [_point({**r["test"], "step": r["selected_step"]}) for r in records if r["test"]]
+
+
+def attach_seeds(
+    a: Args, summary: dict[str, dict[str, Any]], copy: Callable[[Path, Path], None]
+) -> list[tuple[Path, Path]]:
+    """Add per_seed, pooled_test and, to GHCBC's entries, history_effect and comparison, in place;
+    copies the other seeds' eval files into results/ with `copy` and returns them."""
+    copies: list[tuple[Path, Path]] = []
+    for task, entries in summary.items():
+        for pol, entry in entries.items():
+            records = [default_seed_record(entry)]
+            for seed, run_dir in other_seed_runs(a, task, pol):
+                new: list[tuple[Path, Path]] = []
+                records.append(seed_record(a, seed, run_dir, new, run_dir.name, task))
+                for src, dst in new:
+                    copy(src, dst)
+                copies += new
+            entry["per_seed"] = records
+            tested = _tested(records)
+            entry["pooled_test"] = {**pooled(tested), "n_seeds": len(tested)} if tested else None
+            if pol == "ghcbc":
+                entry["history_effect"] = history_effect(records)
+        if "ghcbc" in entries:
+            entries["ghcbc"]["comparison"] = compare(entries)
+    return copies
+
+
+def compare(entries: dict[str, Any]) -> dict[str, Any] | None:
+    """GHCBC against the baseline with the higher pooled test success, seed by seed (in seed order)."""
+    ghcbc = entries.get("ghcbc")
+    baselines = {b: entries[b] for b in BASELINES if b in entries and entries[b].get("pooled_test")}
+    if not ghcbc or not ghcbc.get("pooled_test") or not baselines:
+        return None
+    stronger = max(baselines, key=lambda b: baselines[b]["pooled_test"]["pc_success"])
+    mine = [r["test"]["pc_success"] for r in ghcbc["per_seed"] if r["test"]]
+    theirs = [r["test"]["pc_success"] for r in baselines[stronger]["per_seed"] if r["test"]]
+    n = min(len(mine), len(theirs))
+    return {
+        "stronger_baseline": stronger,
+        "pooled_difference": round(ghcbc["pooled_test"]["pc_success"] - baselines[stronger]["pooled_test"]["pc_success"], 1),
+        "per_seed_difference": seed_difference([m - t for m, t in zip(mine[:n], theirs[:n], strict=True)]),
+    }  # fmt: skip
