@@ -246,3 +246,7 @@ def test_checkpoint_with_the_earlier_annotation_keys_loads_and_acts(tmp_path):
         return torch.cat([post(policy.select_action(pre(obs))) for obs in observations()])
 
     torch.testing.assert_close(actions(loaded, old_pre, old_post), actions(fresh.eval(), new_pre, new_post))
+    # Its training cannot be resumed: the old pipeline would pass the references on unnormalised.
+    batch = {**observations()[0], REFERENCE_STATE: torch.zeros(1, 8)}
+    with pytest.raises(ValueError, match="cannot be resumed"):
+        old_pre(batch)

@@ -5,13 +5,16 @@ Until the annotations became ``observation.ghcbc.*`` features, a GHCBC preproces
 carried as complementary data. Today's pipelines normalise them in LeRobot's own normaliser
 (:mod:`lerobot_ghcbc.policy.processor_ghcbc`), and inference never receives references (the policy
 computes them online), so the old step is a pass-through: it keeps its saved configuration and
-statistics (``from_pretrained`` loads both) and changes nothing.
+statistics (``from_pretrained`` loads both) and changes nothing. Resuming such a checkpoint's
+training is refused: its saved pipeline would hand the references on unnormalised.
 """
 
 from dataclasses import dataclass
 
 from lerobot.configs.types import PipelineFeatureType, PolicyFeature
-from lerobot.processor import EnvTransition, NormalizerProcessorStep, ProcessorStepRegistry
+from lerobot.processor import EnvTransition, NormalizerProcessorStep, ProcessorStepRegistry, TransitionKey
+
+from lerobot_ghcbc.constants import ANNOTATION_KEYS
 
 LEGACY_REFERENCE_NORMALIZER = "ghcbc_reference_normalizer"
 
@@ -22,6 +25,13 @@ class ReferencePoseNormalizerStep(NormalizerProcessorStep):
     """The reference normaliser of checkpoints written before the rename; a no-op (see the module)."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
+        observation = transition.get(TransitionKey.OBSERVATION) or {}
+        if any(key in observation for key in ANNOTATION_KEYS):  # a training batch, not inference
+            raise ValueError(
+                "this checkpoint's preprocessor was saved before the GHCBC annotations became "
+                f"{list(ANNOTATION_KEYS)}; it cannot normalise them, so its training cannot be resumed "
+                "with this version: start a new run (evaluating and deploying it still work)."
+            )
         return transition
 
     def transform_features(
