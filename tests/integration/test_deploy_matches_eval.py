@@ -28,7 +28,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-pytestmark = [pytest.mark.sim, pytest.mark.slow]
+pytestmark = pytest.mark.sim  # about 7 s on a CPU: not slow
 
 TASK = "push_button"
 SEED = 1000
