@@ -506,7 +506,11 @@ def _installed(case: Bad, cwd: Path) -> tuple[int, str]:
     return proc.returncode, proc.stdout + proc.stderr
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize(
+    "name",
+    # the installed console scripts each start a Python and import LeRobot (~5-8 s): the slow tier
+    [pytest.param(n, marks=pytest.mark.slow) if CASES[n].installed else n for n in sorted(CASES)],
+)
 def test_bad_input(name: str, workspace: Path, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
     case = CASES[name]
     monkeypatch.chdir(workspace)

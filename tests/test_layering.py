@@ -122,6 +122,7 @@ def test_the_graph_sees_lazy_imports(tmp_path: Path) -> None:
     assert _imports_of(path) == {"lerobot_ghcbc.world"}
 
 
+@pytest.mark.slow
 def test_importing_the_env_loads_no_upper_layer() -> None:
     # The same at run time, through the real import system and the package __init__ files.
     code = (

@@ -43,6 +43,7 @@ sys.meta_path.insert(0, _NoSim())
 """
 
 
+@pytest.mark.slow
 def test_plugin_registers_without_simulator() -> None:
     """The one registration test: a fresh interpreter, as the CLIs start, with the [sim] extra absent."""
     out = _run(
@@ -80,6 +81,7 @@ def test_package_data_globs_match_files() -> None:
             assert fnmatch.filter(names, pattern), f"{package}: {pattern!r} matches nothing in {folder}"
 
 
+@pytest.mark.slow
 def test_lerobot_train_help_lists_ghcbc() -> None:
     exe = Path(sys.executable).with_name("lerobot-train")
     proc = subprocess.run([str(exe), "--help"], capture_output=True, text=True, timeout=300)

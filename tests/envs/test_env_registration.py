@@ -25,6 +25,7 @@ def test_config_features_and_errors() -> None:
         SawyerEnvConfig(action_space="cartesian")
 
 
+@pytest.mark.slow
 def test_make_env_with_two_async_workers() -> None:
     pytest.importorskip("mujoco")
     import numpy as np

@@ -132,6 +132,7 @@ def test_the_env_config_refuses_the_command_line_checkpoint(checkpoint, monkeypa
         ("ghcbc", "ee_pose", ["--env.action_space=ee_pose"], "takes 32 x 40 wrist images"),
     ],
 )
+@pytest.mark.slow
 def test_lerobot_eval_exits_before_the_first_episode(
     checkpoint, tmp_path: Path, kind: str, ckpt_space: str, flags: list[str], message: str
 ) -> None:

@@ -20,6 +20,7 @@ SEED = 100000
 EXTRA = ["--env.episode_length=4", "--policy.temporal_ensemble_coeff=null", "--policy.n_action_steps=2"]
 
 
+@pytest.mark.slow
 def test_suite_writes_results_and_table(checkpoint, tmp_path: Path) -> None:
     ckpt = checkpoint("ghcbc", "ee_pose", (32, 40), "push_button")
     output, evals = tmp_path / "results" / "robustness.json", tmp_path / "evals"

@@ -61,6 +61,7 @@ def user_annotate_args(name: str, source: Path, tmp_path: Path) -> list[str]:
 # -- the annotator on each layout (no training: quick) ---------------------------------------------
 
 
+@pytest.mark.slow
 def test_so101_thresholds_are_asked_for_in_the_grippers_units(foreign_datasets, tmp_path):
     source = foreign_datasets["so101"]
     bare = annotate(source, tmp_path / "out", check=False)
@@ -94,6 +95,7 @@ def test_so101_thresholds_are_asked_for_in_the_grippers_units(foreign_datasets, 
     assert {"observation.images.front", "observation.images.wrist"} <= set(features)
 
 
+@pytest.mark.slow
 def test_eef_pose_under_another_name_is_pointed_out(foreign_datasets, tmp_path):
     source = foreign_datasets["eef_pose"]
     bare = annotate(source, tmp_path / "auto")
@@ -109,6 +111,7 @@ def test_eef_pose_under_another_name_is_pointed_out(foreign_datasets, tmp_path):
     assert features[REFERENCE_EE_POSE]["shape"] == [8]
 
 
+@pytest.mark.slow
 def test_metaworld_unnamed_channels_ask_for_the_gripper_index(foreign_datasets, tmp_path):
     source = foreign_datasets["metaworld"]
     bare = annotate(source, tmp_path / "out", "--ee-pose-key", "observation.state", check=False)

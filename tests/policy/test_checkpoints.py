@@ -115,6 +115,7 @@ def test_processors_round_trip_through_lerobot_factory(tmp_path):
     torch.testing.assert_close(loaded_post(action), postprocessor(action), rtol=0, atol=0)
 
 
+@pytest.mark.slow
 def test_from_pretrained_reads_the_hub_cache_offline(tmp_path):
     policy = GHCBCPolicy(tiny_config(), dataset_stats=tiny_stats())
     revision = "0123456789abcdef0123456789abcdef01234567"

@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
 import torch
 from lerobot.datasets import LeRobotDataset
 from lerobot.processor import converters
@@ -25,6 +26,7 @@ from tests.policy.policy_helpers import collate, dataset_config, delta_timestamp
 EPS = 1e-8  # LeRobot's NormalizerProcessorStep default
 
 
+@pytest.mark.slow
 def test_importing_the_plugin_leaves_lerobot_converters_unchanged() -> None:
     code = (
         "from lerobot.processor import converters\n"
