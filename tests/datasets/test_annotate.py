@@ -239,8 +239,11 @@ def test_a_dataset_of_the_earlier_layout_is_converted(tmp_path, capsys):
     with pytest.raises(GHCBCConfigError, match=command):
         check_training_dataset(config, old.meta.features, old_root)
 
-    capsys.readouterr()
-    assert annotate.main(["--root", str(old_root), "--output-root", f"{old_root}_ghcbc"]) == 0
+    capsys.readouterr()  # converting keeps the recorded segmentation: new thresholds are refused
+    argv = ["--root", str(old_root), "--output-root", f"{old_root}_ghcbc"]
+    assert annotate.main([*argv, "--gripper-open-threshold", "0.3"]) == 2
+    assert "converted as it was segmented" in capsys.readouterr().err
+    assert annotate.main(argv) == 0
     assert "Converted the GHCBC annotations" in capsys.readouterr().out
     converted = LeRobotDataset("local/src", root=f"{old_root}_ghcbc")
     assert not set(LEGACY_ANNOTATION_KEYS) & set(converted.meta.features)

@@ -325,7 +325,7 @@ def test_a_bad_chunk_size_names_only_itself():
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        (lambda f: f.pop(OBS_WRIST_IMAGE), r"image_key=None needs exactly one image feature"),
+        (lambda f: f.pop(OBS_WRIST_IMAGE), r"no image feature among input_features"),
         (lambda f: f.pop(OBS_STATE), r"state_key='observation.state' is not among"),
         (lambda f: f.pop(OBS_EE_POSE), r"ee_pose_key='observation.ee_pose' is not among"),
         (

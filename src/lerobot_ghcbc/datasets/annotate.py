@@ -482,11 +482,21 @@ def main(argv: list[str] | None = None) -> int:
         if (root / INFO_FILE).is_file():  # else load_dataset names what is missing
             check_dataset(root, repo_id)  # files whole and consistent, no NaN: before anything is written
         dataset = load_dataset(repo_id, root)
+        # Annotated before the rename: converted as segmented then (its channel and thresholds).
+        converting = bool(legacy_keys(dataset.meta.features))
+        info = (read_annotation_info(root) or {}) if converting else {}
+        if converting and (args.gripper_close_threshold, args.gripper_open_threshold) != (None, None):
+            raise UsageError(
+                f"--gripper-close-threshold/--gripper-open-threshold: {root} is converted as it was "
+                "segmented (its meta/ghcbc_annotations.json thresholds); leave both flags out, or annotate "
+                "the dataset it was made from to segment it anew"
+            )
+        if converting and gripper_index == AUTO and info.get("gripper_index") is not None:
+            gripper_index = int(info["gripper_index"])
         keys = resolve_keys(
             dataset.meta.features, args.action_key, args.state_key, ee_pose_key, gripper_index
         )
-        if converting := bool(legacy_keys(dataset.meta.features)):  # segmented already: keep its thresholds
-            info = read_annotation_info(root) or {}
+        if converting:
             thresholds = (
                 info.get("gripper_close_threshold", DEFAULT_CLOSE_THRESHOLD),
                 info.get("gripper_open_threshold", DEFAULT_OPEN_THRESHOLD),

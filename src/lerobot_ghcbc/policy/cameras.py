@@ -84,8 +84,8 @@ def check_camera_features(config: GHCBCConfig, min_side: int) -> None:
     cameras = camera_keys(config)
     if not cameras:
         raise ValueError(
-            f"image_key=None needs exactly one image feature, or image_keys=None at least one, among "
-            f"input_features; found none (inputs: {available}); the policy needs a camera."
+            f"no image feature among input_features (inputs: {available}): the policy needs at least one "
+            "camera; record one, or name it with --policy.image_keys."
         )
     field = "image_key" if config.image_key is not None else "image_keys"
     for key in cameras:

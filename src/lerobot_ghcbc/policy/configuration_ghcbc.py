@@ -401,7 +401,7 @@ class GHCBCConfig(PreTrainedConfig):
 
     @config_errors("policy")
     def check_dataset_annotations(
-        self, dataset_features: dict[str, Any], annotation_info: dict | None, root: str | None
+        self, dataset_features: dict[str, Any], *, annotation_info: dict | None, root: str | None
     ) -> None:
         """Before training: the dataset at ``root`` (its ``meta/info.json`` features and the
         segmentation its annotations record, ``meta/ghcbc_annotations.json``, or None) carries
@@ -419,8 +419,8 @@ class GHCBCConfig(PreTrainedConfig):
             raise ValueError(
                 f"gripper_index={self.gripper_index}, but the dataset at {root} was segmented on gripper "
                 f"channel {recorded_index}: the policy would toggle on another channel than its training "
-                f"references did; pass --policy.gripper_index={recorded_index}, or re-annotate with "
-                f"lerobot-ghcbc-annotate --gripper-index {self.gripper_index}."
+                f"references did; pass --policy.gripper_index={recorded_index}, or annotate the dataset it was made from "
+                f"(without observation.ghcbc.*) with lerobot-ghcbc-annotate --gripper-index {self.gripper_index}."
             )
         if annotation_info is not None and self.annotation_keys():
             recorded = (
@@ -433,7 +433,8 @@ class GHCBCConfig(PreTrainedConfig):
                     f"{self.gripper_open_threshold}, but the dataset at {root} was segmented at close "
                     f"{recorded[0]} / open {recorded[1]}: training segments would disagree with inference's; "
                     f"pass --policy.gripper_close_threshold={recorded[0]} --policy.gripper_open_threshold="
-                    f"{recorded[1]}, or re-annotate with lerobot-ghcbc-annotate --gripper-close-threshold/"
+                    f"{recorded[1]}, or annotate the dataset it was made from (without observation.ghcbc.*) with "
+                    "lerobot-ghcbc-annotate --gripper-close-threshold/"
                     "--gripper-open-threshold."
                 )
         missing = [key for key in self.annotation_keys() if key not in dataset_features]

@@ -48,7 +48,7 @@ def check_training_dataset(config: GHCBCConfig, features: dict[str, Any], root: 
     """Raise ``GHCBCConfigError`` unless the dataset (its ``meta/info.json`` ``features``, at
     ``root``) carries the annotations ``config`` trains on, segmented at its thresholds."""
     root = None if root is None else str(root)
-    config.check_dataset_annotations(features, read_annotation_info(root), root)
+    config.check_dataset_annotations(features, annotation_info=read_annotation_info(root), root=root)
 
 
 def check_command_line_dataset(config: GHCBCConfig, args: list[str] | None = None) -> None:
