@@ -38,7 +38,7 @@ if [ ! -f "$RUN/checkpoints/last/pretrained_model/model.safetensors" ]; then
     "$BIN/lerobot-train" --policy.type=ghcbc $("$BIN/python" -m lerobot_ghcbc.presets "$PRESET") \
         --dataset.repo_id="local/quickstart_${TASK}" --dataset.root="$DATA" --dataset.video_backend="$DECODER" \
         --policy.device="$DEVICE" --policy.push_to_hub=false --wandb.enable=false \
-        --steps="$STEPS" --save_freq="$STEPS" --batch_size=8 --num_workers=1 --log_freq=100 \
+        --steps="$STEPS" --save_freq="$STEPS" --batch_size=8 --num_workers=2 --log_freq=100 \
         --output_dir="$RUN"
 fi
 

@@ -165,6 +165,34 @@ def loading_table(data: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+def throughput_table(data: dict[str, Any]) -> str:
+    """lerobot-train wall-clock throughput per variant, and the trunk alone by memory format."""
+    out = [
+        f"| `lerobot-train`, GHCBC cpu preset, batch 8 ({data['timed_steps']} steps after {data['warmup_steps']} "
+        "warm-up, wall clock) | runs | steps/s (all runs) | samples/s | ratio to `--num_workers=1` |",
+        "|---|---|---|---|---|",
+    ]
+    for r in data["lerobot_train"]:
+        per_run = r.get("per_run_steps_per_s")
+        runs = (
+            f"{r['runs']} ({' + '.join(f'{x:.2f}' for x in per_run)} steps/s)" if per_run else str(r["runs"])
+        )
+        out.append(
+            f"| {r['label']} | {runs} | {r['steps_per_s']:.2f} | {r['samples_per_s']:.1f} | "
+            f"{r['ratio_to_num_workers_1']:.2f} |"
+        )
+    out += [
+        "",
+        "| trunk alone (ResNet-18, GroupNorm, batch 8, forward + backward + AdamW) | ms per step |",
+        "|---|---|",
+    ]
+    out += [
+        f"| {t['threads']} thread(s), {t['memory_format']} | {t['ms_per_step']:.0f} |"
+        for t in data["trunk_only"]
+    ]
+    return "\n".join(out) + "\n"
+
+
 def seeds_table(summary: dict[str, Any]) -> str:
     """Per task: GHCBC and the stronger baseline pooled over training seeds, the per-seed
     differences, and the history test (encoder z against z = 0 on the same test episodes)."""
@@ -226,6 +254,7 @@ TABLES = {
         Table("latency", "results/benchmarks.json", latency_table),
         Table("loading", "results/benchmarks.json", loading_table),
         Table("record_speed", "results/record_speed.json", record_speed_table),
+        Table("train_throughput", "results/train_throughput.json", throughput_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]

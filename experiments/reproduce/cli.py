@@ -29,7 +29,9 @@ from experiments.reproduce.train import stage_train
 
 def parse_args(argv: list[str] | None = None) -> Args:
     p = argparse.ArgumentParser(
-        prog="python -m experiments.reproduce", description=DOC, formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m experiments.reproduce",
+        description=DOC,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("stage", choices=[*STAGES, "all"])
     p.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)
@@ -118,6 +120,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
         help="record: env step limit of the demos (default: the task's); evaluations follow the recording",
     )
     p.add_argument(
+        "--cameras",
+        default=None,
+        help="record: comma-separated cameras of the demos (lerobot-ghcbc-record --cameras, default wrist); "
+        "evaluations render the cameras the demos were recorded with; needs its own --data-dir",
+    )
+    p.add_argument(
         "--policy-flag",
         action="append",
         default=[],
@@ -163,7 +171,9 @@ def parse_args(argv: list[str] | None = None) -> Args:
     if ns.confirm_episodes < 0:
         p.error(f"--confirm-episodes must be >= 0 (0: no confirmation), got {ns.confirm_episodes}")
     if min(ns.train_seeds) < 0 or len(set(ns.train_seeds)) != len(ns.train_seeds):
-        p.error(f"--train-seeds {ns.train_seeds}: expected distinct seeds >= 0, e.g. --train-seeds 1000 1001 1002")
+        p.error(
+            f"--train-seeds {ns.train_seeds}: expected distinct seeds >= 0, e.g. --train-seeds 1000 1001 1002"
+        )
     for item in ns.forget:
         task, _, pol = item.partition("/")
         if task not in TASKS or pol not in POLICIES:
@@ -177,7 +187,21 @@ def parse_args(argv: list[str] | None = None) -> Args:
         for kv in kvs:
             if "=" not in kv or kv.startswith(("=", "-")):
                 p.error(f"{option} {kv!r}: expected KEY=VALUE, e.g. {option} {example}")
-    experiment = [*(f"--policy-flag {kv!r}" for kv in ns.policy_flag), *(f"--train-flag {kv!r}" for kv in ns.train_flag)]
+    if ns.cameras is not None:
+        from lerobot_ghcbc.world import parse_cameras
+
+        try:
+            ns.cameras = ",".join(parse_cameras("--cameras", ns.cameras))
+        except ValueError as error:
+            p.error(str(error))
+        if ns.cameras != "wrist" and ns.data_dir == REPO / "data":
+            p.error(f"--cameras {ns.cameras} needs its own --data-dir (data/ holds the wrist-only demos)")
+    experiment = [
+        *(f"--policy-flag {kv!r}" for kv in ns.policy_flag),
+        *(f"--train-flag {kv!r}" for kv in ns.train_flag),
+    ]
+    if ns.cameras not in (None, "wrist"):
+        experiment.append(f"--cameras {ns.cameras}")
     for flag, value, default in (
         ("--runs-dir", ns.runs_dir, REPO / "outputs" / "reproduce"),
         ("--results-dir", ns.results_dir, REPO / "results"),
@@ -214,4 +238,3 @@ def main(argv: list[str] | None = None) -> None:
     }
     for s in STAGES if a.stage == "all" else [a.stage]:
         stages[s](a)
-

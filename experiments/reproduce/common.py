@@ -68,6 +68,7 @@ class Args:
     pretrained_weights: str
     carry_height: float | None
     episode_length: int | None
+    cameras: str | None
     train_seeds: list[int]
     confirm_episodes: int
     policy_flag: list[str]
@@ -180,18 +181,28 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path]]:
     return ckpts
 
 
-def recorded_episode_length(a: Args, task: str) -> int | None:
-    """The env step limit the task's demos were recorded under (their ghcbc_recording.json), so
-    every evaluation runs the world the demos came from; None: the task's default."""
-    lengths = set()
+def _recorded(a: Args, task: str, key: str) -> set:
+    """``key`` of the task's recordings (their ghcbc_recording.json), one value per distinct one."""
+    values = set()
     for space in ("ee_pose", "joint"):
         info = dataset_root(a, task, space) / "meta" / "ghcbc_recording.json"
         if info.exists():
-            lengths.add(json.loads(info.read_text()).get("episode_length"))
-    if len(lengths) > 1:
-        raise SystemExit(
-            f"{task}: the EE and joint demos were recorded with different episode lengths {lengths}"
-        )
+            value = json.loads(info.read_text()).get(key)
+            values.add(",".join(value) if isinstance(value, list) else value)
+    if len(values) > 1:
+        raise SystemExit(f"{task}: the EE and joint demos were recorded with different {key} {values}")
+    return values
+
+
+def recorded_episode_length(a: Args, task: str) -> int | None:
+    """The env step limit the task's demos were recorded under, so every evaluation runs the world
+    the demos came from; None: the task's default."""
+    lengths = _recorded(a, task, "episode_length")
     return lengths.pop() if lengths else a.episode_length
 
 
+def recorded_cameras(a: Args, task: str) -> str | None:
+    """The cameras (comma-separated) the task's demos were recorded with, so the env renders what
+    the policy was trained on; None: the env's default (wrist)."""
+    cameras = _recorded(a, task, "cameras") - {None}
+    return cameras.pop() if cameras else a.cameras

@@ -19,6 +19,7 @@ from experiments.reproduce.common import (
     checkpoints,
     dataset_root,
     last_step,
+    recorded_cameras,
     recorded_episode_length,
     run,
     run_dir_of,
@@ -45,6 +46,7 @@ def eval_command(
         f"--output_dir={out}",
         f"--policy.device={a.device}",
         *([f"--env.episode_length={n}"] if (n := recorded_episode_length(a, task)) is not None else []),
+        *([f"--env.cameras={c}"] if (c := recorded_cameras(a, task)) not in (None, "wrist") else []),
         *extra,
     ]
 
@@ -196,5 +198,3 @@ def stage_blind_floor(a: Args) -> None:
         if not a.dry_run:
             out.parent.mkdir(parents=True, exist_ok=True)
         run(cmd, a.dry_run, log=a.runs_dir / "blind_floor" / f"{task}.log")
-
-

@@ -448,7 +448,17 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     (
         tmp_path / "sort" / "act" / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     ).write_text(json.dumps({"steps": 3000}))  # act is still training
-    base = ["test", "--tasks", "sort", "--runs-dir", str(tmp_path), "--dry-run", "--confirm-episodes", "0", *FAST]
+    base = [
+        "test",
+        "--tasks",
+        "sort",
+        "--runs-dir",
+        str(tmp_path),
+        "--dry-run",
+        "--confirm-episodes",
+        "0",
+        *FAST,
+    ]
     cli.main(base)
     out = capsys.readouterr().out
     cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
@@ -510,9 +520,7 @@ def test_blind_floor_stage_runs_the_packaged_command_once_per_task(
     results = tmp_path / "results"
     results.mkdir()
     (results / "blind_floor.json").write_text(json.dumps({"sort": {"seed": 200000, "n_episodes": 100}}))
-    cli.main(
-        ["blind-floor", "--results-dir", str(results), "--data-dir", str(tmp_path), "--dry-run", *FAST]
-    )
+    cli.main(["blind-floor", "--results-dir", str(results), "--data-dir", str(tmp_path), "--dry-run", *FAST])
     cmds = _commands(capsys)
     assert (
         len(cmds) == 2 and "--task=push_button" in cmds[0] and "--task=basketball" in cmds[1]
@@ -521,9 +529,7 @@ def test_blind_floor_stage_runs_the_packaged_command_once_per_task(
 
 
 def test_collect_with_nothing_evaluated_writes_nothing(tmp_path: Path) -> None:
-    cli.main(
-        ["collect", *FAST, "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")]
-    )
+    cli.main(["collect", *FAST, "--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "res")])
     assert not (tmp_path / "res").exists()
 
 
@@ -560,9 +566,7 @@ def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     base = ["record", "--data-dir", str(tmp_path), "--dry-run", *FAST]
-    cli.main(
-        [*base, "--tasks", "sort", "push_button", "--carry-height", "0.4", "--episode-length", "240"]
-    )
+    cli.main([*base, "--tasks", "sort", "push_button", "--carry-height", "0.4", "--episode-length", "240"])
     cmds = _commands(capsys)
     assert len(cmds) == 4  # two tasks, EE and joint demos
     for c in cmds:
@@ -602,3 +606,36 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
     # the other seed's eval files are committed beside the default seed's
     for sub in ("eval", "test", "test_prior"):
         assert (results / sub / "sort" / "ghcbc_seed1001").is_dir(), sub
+
+
+def test_cameras_are_recorded_rendered_at_evaluation_and_kept_apart(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    data, runs, results = tmp_path / "data", tmp_path / "runs", tmp_path / "results"
+    dirs = ["--data-dir", str(data), "--runs-dir", str(runs), "--results-dir", str(results)]
+    cli.main(["record", "--tasks", "basketball", "--cameras", "wrist, external", *dirs, "--dry-run", *FAST])
+    cmds = _commands(capsys)
+    assert len(cmds) == 2 and all("--cameras wrist,external" in c for c in cmds)
+    cli.main(["record", "--tasks", "basketball", "--policies", "ghcbc", *dirs, "--dry-run", *FAST])
+    (only,) = _commands(capsys)  # GHCBC alone trains on the EE demos: no joint recording
+    assert "--action-space ee_pose" in only
+    for space in ("ee_pose", "joint"):
+        _recording(data / f"basketball_{space}", cameras=["wrist", "external"])
+    run = _fake_run(runs, "basketball", "ghcbc", {600: 1}, 600)
+    shutil.rmtree(run / "eval" / "000600")
+    cli.main(["evaluate", "--tasks", "basketball", "--policies", "ghcbc", *dirs, "--dry-run",
+              "--confirm-episodes", "0", *FAST])  # fmt: skip
+    (evaluation,) = _commands(capsys)
+    assert "--env.cameras=wrist,external" in evaluation  # what the demos hold, without being told
+    with pytest.raises(
+        SystemExit, match=r"--cameras wrist: .*basketball_ee_pose was recorded with wrist,external"
+    ):
+        cli.main(["record", "--tasks", "basketball", "--cameras", "wrist", *dirs, "--dry-run", *FAST])
+    for argv, message in (
+        (["--cameras", "wrist,top"], "--cameras 'top' is unknown"),
+        (["--cameras", "external"], "needs its own --data-dir"),
+        (["--cameras", "external", "--data-dir", str(data)], "needs its own --runs-dir"),
+    ):
+        with pytest.raises(SystemExit):
+            cli.main(["record", *argv, "--dry-run", *FAST])
+        assert message in capsys.readouterr().err
