@@ -27,36 +27,51 @@ DATA="$OUT/data_${TASK}"
 RUN="$OUT/train_${TASK}"
 EVAL="$OUT/eval_${TASK}"
 
-t0=$(date +%s)
+# Seconds per phase (-1: reused from an earlier run), reported at the end and in $OUT/quickstart_report.json.
+t0=$(date +%s); t_record=-1; t_train=-1
 if [ ! -f "$DATA/meta/info.json" ]; then
+    t=$(date +%s)
     "$BIN/lerobot-ghcbc-record" --task "$TASK" --num-episodes "$EPISODES" --root "$DATA" --seed 0
+    t_record=$(( $(date +%s) - t ))
 fi
 
 if [ ! -f "$RUN/checkpoints/last/pretrained_model/model.safetensors" ]; then
     rm -rf "$RUN"
+    t=$(date +%s)
     # shellcheck disable=SC2046  # the preset is a list of --policy.* flags
     "$BIN/lerobot-train" --policy.type=ghcbc $("$BIN/python" -m lerobot_ghcbc.presets "$PRESET") \
         --dataset.repo_id="local/quickstart_${TASK}" --dataset.root="$DATA" --dataset.video_backend="$DECODER" \
         --policy.device="$DEVICE" --policy.push_to_hub=false --wandb.enable=false \
         --steps="$STEPS" --save_freq="$STEPS" --batch_size=8 --num_workers=2 --log_freq=100 \
         --output_dir="$RUN"
+    t_train=$(( $(date +%s) - t ))
 fi
 
 rm -rf "$EVAL"
+t=$(date +%s)
 "$BIN/lerobot-eval" --policy.path="$RUN/checkpoints/last/pretrained_model" --policy.device="$DEVICE" \
     --env.type=ghcbc_sawyer --env.task="$TASK" --eval.n_episodes="$EVAL_EPISODES" --eval.batch_size=2 \
     --seed=100000 --output_dir="$EVAL"
+t_eval=$(( $(date +%s) - t ))
 
 # The blind floor: the demos' mean trajectory replayed open loop on the same seeds.
 FLOOR="$OUT/blind_floor_${TASK}.json"
 [ -f "$FLOOR" ] || "$BIN/lerobot-ghcbc-blind-floor" --root "$DATA" --task "$TASK" \
     --n-episodes "$EVAL_EPISODES" --seed 100000 --output "$FLOOR"
 
-"$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" "$FLOOR" "$TASK" <<'EOF'
-import json, sys, time
+"$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" "$FLOOR" "$TASK" "$OUT" \
+    "$t_record" "$t_train" "$t_eval" "$STEPS" "$EPISODES" "$PRESET" "$DEVICE" <<'EOF'
+import datetime, json, os, sys, time
+from pathlib import Path
 info = json.load(open(sys.argv[1]))["overall"]
 floor = json.load(open(sys.argv[5]))[sys.argv[6]]
-print(f"\n== quickstart done in {(time.time() - float(sys.argv[4])) / 60:.1f} min ==")
+total = time.time() - float(sys.argv[4])
+phases = dict(zip(("record", "train", "evaluate"), map(int, sys.argv[8:11])))
+steps = int(sys.argv[11])
+took = lambda s: "reused" if s < 0 else f"{s / 60:.1f} min"
+print(f"\n== quickstart done in {total / 60:.1f} min: recording {took(phases['record'])}, training "
+      f"{took(phases['train'])}" + (f" ({steps / phases['train']:.2f} steps/s with start-up)" if phases["train"] > 0 else "")
+      + f", evaluation {took(phases['evaluate'])} ==")
 print(f"success rate: {info['pc_success']:.1f}% over {info['n_episodes']} episodes (seeds 100000..)")
 print(f"blind floor:  {floor['pc_success']:.1f}% (the demos' mean trajectory, same seeds)")
 from lerobot_ghcbc.evaluation.failures import failure_counts
@@ -64,4 +79,14 @@ failures = ", ".join(f"{k} {v}" for k, v in failure_counts(sys.argv[3]).items() 
 print(f"failures:     {failures or 'none'} (episodes per category, from the simulator)")
 print(f"checkpoint:   {sys.argv[2]}/checkpoints/last/pretrained_model")
 print(f"videos:       {sys.argv[3]}/videos")
+report = {
+    "date": datetime.datetime.now().isoformat(timespec="minutes"), "cpu_cores": os.cpu_count(),
+    "task": sys.argv[6], "demos": int(sys.argv[12]), "steps": steps, "preset": sys.argv[13], "device": sys.argv[14],
+    "seconds": {**phases, "total": round(total)}, "pc_success": info["pc_success"], "n_episodes": info["n_episodes"],
+    "eval_seeds": "100000..", "blind_floor_pc_success": floor["pc_success"],
+}
+out = Path(sys.argv[7]) / "quickstart_report.json"
+out.with_suffix(".partial").write_text(json.dumps(report, indent=1) + "\n")
+out.with_suffix(".partial").replace(out)
+print(f"report:       {out}")
 EOF

@@ -28,7 +28,7 @@ def run_script(name: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
 
 def test_scripts_parse_and_want_their_inputs(tmp_path):
     """`bash -n` is clean, and a missing required variable is one line naming it."""
-    for script in ("train_on_your_dataset.sh", "evaluate_hub_checkpoint.sh"):
+    for script in ("quickstart.sh", "train_on_your_dataset.sh", "evaluate_hub_checkpoint.sh"):
         assert subprocess.run(["bash", "-n", str(EXAMPLES / script)]).returncode == 0
     proc = run_script("train_on_your_dataset.sh", tmp_path)
     assert proc.returncode != 0 and "REPO_ID: set REPO_ID" in proc.stderr
@@ -97,3 +97,24 @@ def test_evaluate_hub_checkpoint_on_a_local_path(tmp_path):
     assert info["overall"]["n_episodes"] == 1
     assert "success rate:" in proc.stdout and "over 1 episodes" in proc.stdout
     assert (eval_dir / "outcomes.jsonl").is_file()
+
+
+@pytest.mark.slow
+def test_quickstart_reports_what_it_did(tmp_path):
+    """The README's first command at toy sizes: record -> lerobot-train -> lerobot-eval, then the
+    summary lines and a report with each phase's time; a second run reuses the demos and the run."""
+    env = {"OUT": str(tmp_path / "qs"), "EPISODES": "2", "STEPS": "2", "EVAL_EPISODES": "1", "PRESET": "tiny",
+           "DEVICE": "cpu"}  # fmt: skip
+    proc = run_script("quickstart.sh", REPO, **env)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    report = json.loads((tmp_path / "qs" / "quickstart_report.json").read_text())
+    assert report["steps"] == 2 and report["demos"] == 2 and report["n_episodes"] == 1
+    assert report["pc_success"] in (0.0, 100.0) and report["task"] == "push_button"
+    seconds = report["seconds"]
+    assert all(seconds[k] >= 0 for k in ("record", "train", "evaluate"))
+    assert seconds["total"] >= seconds["record"] + seconds["train"] + seconds["evaluate"]
+    assert "== quickstart done in" in proc.stdout and "success rate:" in proc.stdout
+    again = run_script("quickstart.sh", REPO, **env)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "recording reused, training reused" in again.stdout
+    assert not list((tmp_path / "qs").glob("*.partial"))
