@@ -85,8 +85,8 @@ def trace_episodes(policy_path: Path, task: str, seed: int, n_episodes: int, dev
     from lerobot.scripts.lerobot_eval import rollout
     from lerobot.utils.import_utils import register_third_party_plugins
 
+    from lerobot_ghcbc.envs.checkpoint_fit import read_checkpoint
     from lerobot_ghcbc.envs.configuration_sawyer import SawyerEnvConfig
-    from lerobot_ghcbc.evaluation.compatibility import read_checkpoint
 
     register_third_party_plugins()  # GHCBC's config type, as lerobot-eval finds it
     needs = read_checkpoint(policy_path)

@@ -2,7 +2,7 @@
 
 Runs ``lerobot-eval`` once per condition (``CONDITIONS``: lighting, unseen distractor colours, wrist
 camera jitter, table texture, and the default scene), each on seeds ``--seed .. --seed + n - 1``, with
-the action space and image size the checkpoint needs (read as ``compatibility.read_checkpoint`` does).
+the action space and image size the checkpoint needs (read as ``envs.checkpoint_fit.read_checkpoint`` does).
 Writes success rates and failure categories into ``--output`` (default ``results/robustness.json``,
 entries of other checkpoints and tasks kept) and the table of all entries beside it (``.md``).
 
@@ -21,9 +21,9 @@ from pathlib import Path
 from typing import Any
 
 from lerobot_ghcbc.constants import ENV_TYPE
+from lerobot_ghcbc.envs.checkpoint_fit import read_checkpoint
 from lerobot_ghcbc.envs.perturbations import COLOURED_TASKS
 from lerobot_ghcbc.errors import HelpFormatter, fail
-from lerobot_ghcbc.evaluation.compatibility import read_checkpoint
 from lerobot_ghcbc.evaluation.failures import attach_outcomes
 from lerobot_ghcbc.world import TASKS, check_choice
 

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from lerobot_ghcbc.envs.checkpoint_fit import EnvMismatchError, check_checkpoint_env, read_checkpoint
 from lerobot_ghcbc.envs.configuration_sawyer import SawyerEnvConfig
-from lerobot_ghcbc.evaluation.compatibility import EnvMismatchError, check_checkpoint_env, read_checkpoint
 from lerobot_ghcbc.world import ACTION_NAMES
 
 BIN = Path(sys.executable).parent
