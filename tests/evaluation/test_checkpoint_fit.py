@@ -46,6 +46,18 @@ def test_action_feature_names_in_config_json_win(checkpoint) -> None:
     assert (needs.action_space, needs.action_source) == ("joint", "config.json action_feature_names")
 
 
+def test_image_size_is_read_from_any_camera(checkpoint) -> None:
+    """A checkpoint without a wrist camera (external only) still names its image size."""
+    path = checkpoint("ghcbc", "ee_pose", (32, 40))
+    config = json.loads((path / "config.json").read_text())
+    features = config["input_features"]
+    features["observation.images.external"] = features.pop("observation.images.wrist")
+    (path / "config.json").write_text(json.dumps(config))
+    needs = read_checkpoint(path)
+    assert needs.image_size == (32, 40) and "observation.images.external" in needs.image_source
+    assert needs.cameras == ("external",)
+
+
 @pytest.mark.parametrize(
     ("kind", "ckpt_space", "env", "message"),
     [
@@ -60,7 +72,7 @@ def test_action_feature_names_in_config_json_win(checkpoint) -> None:
             "ghcbc",
             "ee_pose",
             {"action_space": "ee_pose", "image_height": 120, "image_width": 160},
-            "takes 32 x 40 wrist images .* renders 120 x 160 .* --env.image_height=32 --env.image_width=40",
+            "takes 32 x 40 images .* renders 120 x 160 .* --env.image_height=32 --env.image_width=40",
         ),
     ],
 )

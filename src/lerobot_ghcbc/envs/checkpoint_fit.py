@@ -87,10 +87,14 @@ def read_checkpoint(path: str | Path) -> CheckpointNeeds:
     train = _json(path / "train_config.json") or {}
     needs = CheckpointNeeds(path=path, policy_type=config.get("type"))
 
-    image = (config.get("input_features") or {}).get(OBS_WRIST_IMAGE)
+    # The env renders every camera at one size: the wrist image's, else the first camera's, is it.
+    features = config.get("input_features") or {}
+    image_keys = sorted(k for k in features if k.startswith(f"{OBS_IMAGES}."))
+    image_keys.sort(key=lambda k: k != OBS_WRIST_IMAGE)
+    image = features[image_keys[0]] if image_keys else None
     if image and len(image.get("shape", ())) == 3:
         needs.image_size = (int(image["shape"][1]), int(image["shape"][2]))
-        needs.image_source = f"config.json input_features[{OBS_WRIST_IMAGE!r}]"
+        needs.image_source = f"config.json input_features[{image_keys[0]!r}]"
 
     needs.cameras = _cameras(config)
 
@@ -134,7 +138,7 @@ def mismatches(needs: CheckpointNeeds, env_cfg: Any) -> tuple[list[str], list[st
     if needs.image_size and needs.image_size != env_size:
         h, w = needs.image_size
         errors.append(
-            f"{ckpt} takes {h} x {w} wrist images (from {needs.image_source}), but the env renders "
+            f"{ckpt} takes {h} x {w} images (from {needs.image_source}), but the env renders "
             f"{env_size[0]} x {env_size[1]} (--env.image_height={env_size[0]} --env.image_width={env_size[1]}). "
             f"Evaluate it with --env.image_height={h} --env.image_width={w}."
         )
