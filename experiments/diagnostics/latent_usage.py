@@ -6,7 +6,8 @@ For every checkpoint of a lerobot-train run, the posterior N(mu, sigma) of the H
 computed on the same fixed dataset samples (with their real history windows), and the batch-mean
 KL(N(mu, sigma) || N(0, I)) is reported per latent dimension. A dimension below 0.01 nats carries
 nothing about its input; when every dimension is there, the HC token is the same for every
-history and the HCBC branch only adds noise (posterior collapse). Writes <run>/latent_usage.json.
+history and the HCBC branch only adds noise (posterior collapse). Writes <run>/latent_usage.json
+(or --output).
 The behavioural check beside it: evaluate the checkpoint again with
 `--policy.latent_prior_at_inference=true` (z = 0) and compare the success rates.
 """
@@ -56,6 +57,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--root", type=Path, required=True, help="the dataset it was trained on")
     p.add_argument("--samples", type=int, default=64)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--output", type=Path, default=None, help="default: <run>/latent_usage.json")
     a = p.parse_args(argv)
     ckpts = sorted(d for d in (a.run / "checkpoints").glob("[0-9]*") if (d / "pretrained_model").is_dir())
     if not ckpts:
@@ -66,8 +68,11 @@ def main(argv: list[str] | None = None) -> None:
         rows.append({"step": int(ckpt.name), "kl_per_dim": kl, "kl_total": round(sum(kl), 4),
                      "active_dims": sum(v > ACTIVE_NATS for v in kl)})  # fmt: skip
         print(f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims")
-    out = a.run / "latent_usage.json"
-    out.write_text(json.dumps({"samples": a.samples, "active_threshold_nats": ACTIVE_NATS, "checkpoints": rows}, indent=1))
+    out = a.output or a.run / "latent_usage.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    report = {"samples": a.samples, "seed": a.seed, "active_threshold_nats": ACTIVE_NATS, "checkpoints": rows}
+    out.with_suffix(".partial").write_text(json.dumps(report, indent=1) + "\n")
+    out.with_suffix(".partial").replace(out)  # whole or not at all
     print(f"wrote {out}")
 
 

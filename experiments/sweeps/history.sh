@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Issue 33 item 2: does a KL with free nats (or a smaller beta) keep GHCBC's HC latent informative,
+# and does the policy then use it? Trains GHCBC on TASK with --policy.kl_free_nats=FREE_NATS and
+# --policy.kl_weight=BETA in its own directories, chooses the checkpoint on validation seeds, tests
+# it on the test seeds with the encoder's z and with z = 0 (the driver's test stage does both for
+# GHCBC; collect's history_effect is the paired McNemar test), and records the KL per latent
+# dimension of every checkpoint (experiments/diagnostics/latent_usage.py) under results/.
+# Every stage resumes or skips what exists: rerun the same command after an interruption.
+#   TASK=basketball FREE_NATS=0.5 BETA=10 STEPS=15000 bash experiments/sweeps/history.sh
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+TASK="${TASK:-basketball}"
+FREE_NATS="${FREE_NATS:-0.5}"
+BETA="${BETA:-10}"
+STEPS="${STEPS:-15000}"
+STAGES="${STAGES:-record train evaluate test collect latent}"
+TAG="history/${TASK}_free${FREE_NATS}_beta${BETA}"
+export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
+PY="${PYTHON:-.venv/bin/python}"
+RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
+     --policy-flag "kl_free_nats=$FREE_NATS" --policy-flag "kl_weight=$BETA")
+for stage in $STAGES; do
+  case "$stage" in
+    record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos
+    latent) "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/ghcbc" \
+              --root "data/${TASK}_ee_pose" --output "results/$TAG/latent_usage.json" ;;
+    *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
+  esac
+done
