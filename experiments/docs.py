@@ -193,6 +193,24 @@ def throughput_table(data: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+def quickstart_table(data: dict[str, Any]) -> str:
+    """One measured `bash examples/quickstart.sh` (its quickstart_report.json)."""
+    t = data["seconds"]
+    return (
+        "| date | cores | demos | steps | recording | training (steps/s with start-up) | evaluation | total "
+        "| success (episodes) | blind floor |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        f"| {data['date'][:10]} | {data['cpu_cores']} | {data['demos']} | {data['steps']} | {t['record']} s "
+        f"| {t['train'] / 60:.1f} min ({data['steps'] / t['train']:.2f}) | {t['evaluate']} s | {t['total'] / 60:.1f} min "
+        f"| {data['pc_success']:.0f} % ({data['n_episodes']}) | {data['blind_floor_pc_success']:.0f} % |\n"
+    )
+
+
+def test_times_table(data: dict[str, Any]) -> str:
+    out = ["| test tier | tests passed | wall time |", "|---|---|---|"]
+    out += [f"| {label} | {r.get('passed', 0)} | {r['seconds']:.0f} s |" for label, r in data["tiers"].items()]
+    return "\n".join(out) + f"\n\nSpeed-up on {data['hardware'].split(',')[0]}: {data['speedup']:.2f} x ({data['date'][:10]}).\n"
+
+
 def seeds_table(summary: dict[str, Any]) -> str:
     """Per task: GHCBC and the stronger baseline pooled over training seeds, the per-seed
     differences, and the history test (encoder z against z = 0 on the same test episodes)."""
@@ -255,6 +273,8 @@ TABLES = {
         Table("loading", "results/benchmarks.json", loading_table),
         Table("record_speed", "results/record_speed.json", record_speed_table),
         Table("train_throughput", "results/train_throughput.json", throughput_table),
+        Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
+        Table("test_times", "results/test_times.json", test_times_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]

@@ -9,7 +9,7 @@ export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 HF_DATASETS_OFFLINE=1 TRAN
 .venv/bin/ruff check src tests examples benchmarks experiments
 if [ "${1:-}" = "--quick" ]; then
     shift
-    # pytest-xdist: one worker per core (2 here: 1.8x faster than one, results/test_times.json)
+    # pytest-xdist: one worker per core (2 here: 1.65x faster than one, results/test_times.json)
     set -- -m "not slow" -n auto "$@"
 fi
 exec .venv/bin/python -m pytest "$@"
