@@ -36,7 +36,8 @@ def main() -> None:
     rows = {label: run(args) for label, args in TIERS.items()}
     serial, parallel = rows["quick, one process"]["seconds"], rows["quick, -n auto"]["seconds"]
     report = {
-        "what": "wall time of `bash scripts/run_tests.sh --quick` (pytest -m 'not slow'), one process vs pytest-xdist",
+        "what": "wall time of the quick tier's pytest (-m 'not slow', as `bash scripts/run_tests.sh --quick` runs it "
+        "after ruff), one process vs pytest-xdist -n auto",
         "command": "python -m benchmarks.test_times",
         "date": dt.datetime.now().isoformat(timespec="minutes"),
         "hardware": f"{os.cpu_count()} CPU cores, no GPU; alone",

@@ -4,7 +4,8 @@
 
 Measured alone (nothing else on the CPU), one variant after the other, so the ratios compare like
 with like on this instance; writes results/train_throughput.json. Every variant is GHCBC's `cpu`
-preset at batch 8 on a freshly recorded 10-episode sort dataset (video, torchcodec where it loads):
+preset at batch 8 on a 10-episode sort dataset recorded on first use under --data-dir (video,
+torchcodec where it loads; delete the folder to record it again):
 
 - ``--num_workers`` 0 / 1 / 2 / 4 (4 is LeRobot's default; LeRobot 0.6.1 starts workers with spawn);
 - two trainings side by side, one thread each, against one training with both threads (total
@@ -76,19 +77,23 @@ def steps_per_s(log: str, warmup: int) -> float:
 
 
 def run_trainings(jobs: list[tuple[Path, int, dict]], warmup: int, steps: int, log_freq: int) -> list[float]:
-    """Start every (dataset, workers, extra env) job at once; steps/s of each."""
+    """Start every (dataset, workers, extra env) job at once; steps/s of each. Each writes its log to
+    a file (a pipe read after another run's would stall it once full)."""
     with tempfile.TemporaryDirectory() as tmp:
-        procs = []
+        procs, logs = [], []
         for i, (root, workers, extra_env) in enumerate(jobs):
             cmd = train_command(root, Path(tmp) / f"run{i}", workers, warmup + steps, log_freq)
             print("+", " ".join(cmd), flush=True)
-            procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                          env={**ENV, **extra_env}, cwd=REPO))  # fmt: skip
-        logs = [p.communicate()[0] for p in procs]
-    for p, log in zip(procs, logs, strict=True):
-        if p.returncode != 0:
-            raise RuntimeError(f"lerobot-train failed:\n{log[-3000:]}")
-    return [round(steps_per_s(log, warmup), 3) for log in logs]
+            logs.append(Path(tmp) / f"run{i}.log")
+            with logs[-1].open("w") as out:
+                procs.append(subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True,
+                                              env={**ENV, **extra_env}, cwd=REPO))  # fmt: skip
+        codes = [p.wait() for p in procs]
+        texts = [log.read_text() for log in logs]
+    for code, text in zip(codes, texts, strict=True):
+        if code != 0:
+            raise RuntimeError(f"lerobot-train failed:\n{text[-3000:]}")
+    return [round(steps_per_s(text, warmup), 3) for text in texts]
 
 
 def trunk_ms(threads: int, channels_last: bool, iters: int = 15) -> float:
@@ -132,6 +137,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--log-freq", type=int, default=25)
     p.add_argument("--out", type=Path, default=REPO / "results" / "train_throughput.json")
     a = p.parse_args(argv)
+    if a.log_freq < 1 or a.steps < a.log_freq:
+        p.error(f"--log-freq={a.log_freq} must be between 1 and --steps={a.steps}")
     if a.steps % a.log_freq or a.warmup % a.log_freq:
         p.error(f"--steps={a.steps} and --warmup={a.warmup} must be multiples of --log-freq={a.log_freq}")
     start = time.time()
@@ -165,10 +172,19 @@ def main(argv: list[str] | None = None) -> None:
         for t in (1, 2)
         for cl in (False, True)
     ]
+    from importlib.metadata import version
+
+    from lerobot_ghcbc.datasets.video import best_video_backend
+
     report = {
-        "what": "lerobot-train wall-clock throughput, GHCBC cpu preset, batch 8, 10-episode sort dataset (video)",
-        "command": "python -m benchmarks.train_throughput "
-        + " ".join(argv if argv is not None else sys.argv[1:]),
+        "what": f"lerobot-train wall-clock throughput, GHCBC cpu preset, batch {BATCH}, "
+        f"{a.episodes}-episode sort dataset (video)",
+        "command": " ".join(
+            ["python -m benchmarks.train_throughput", *(argv if argv is not None else sys.argv[1:])]
+        ),
+        "video_backend": best_video_backend(),
+        "versions": {pkg: version(pkg) for pkg in ("lerobot", "torch", "torchcodec")},
+        "timing": "wall time between LeRobot's log lines (1 s timestamps), one run per variant",
         "date": dt.datetime.now().isoformat(timespec="minutes"),
         "hardware": f"{os.cpu_count()} CPU cores ({platform.processor() or platform.machine()}), no GPU; alone",
         "warmup_steps": a.warmup,

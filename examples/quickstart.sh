@@ -60,14 +60,16 @@ FLOOR="$OUT/blind_floor_${TASK}.json"
     --n-episodes "$EVAL_EPISODES" --seed 100000 --output "$FLOOR"
 
 "$BIN/python" - "$EVAL/eval_info.json" "$RUN" "$EVAL" "$t0" "$FLOOR" "$TASK" "$OUT" \
-    "$t_record" "$t_train" "$t_eval" "$STEPS" "$EPISODES" "$PRESET" "$DEVICE" <<'EOF'
+    "$t_record" "$t_train" "$t_eval" "$STEPS" "$EPISODES" "$PRESET" "$DEVICE" "$DATA" <<'EOF'
 import datetime, json, os, sys, time
 from pathlib import Path
 info = json.load(open(sys.argv[1]))["overall"]
 floor = json.load(open(sys.argv[5]))[sys.argv[6]]
 total = time.time() - float(sys.argv[4])
 phases = dict(zip(("record", "train", "evaluate"), map(int, sys.argv[8:11])))
-steps = int(sys.argv[11])
+# What the evaluated checkpoint and its demos are, read from them (a rerun may reuse either).
+steps = json.load(open(Path(sys.argv[2]) / "checkpoints/last/pretrained_model/train_config.json"))["steps"]
+demos = json.load(open(Path(sys.argv[15]) / "meta/info.json"))["total_episodes"]
 took = lambda s: "reused" if s < 0 else f"{s / 60:.1f} min"
 print(f"\n== quickstart done in {total / 60:.1f} min: recording {took(phases['record'])}, training "
       f"{took(phases['train'])}" + (f" ({steps / phases['train']:.2f} steps/s with start-up)" if phases["train"] > 0 else "")
@@ -81,7 +83,7 @@ print(f"checkpoint:   {sys.argv[2]}/checkpoints/last/pretrained_model")
 print(f"videos:       {sys.argv[3]}/videos")
 report = {
     "date": datetime.datetime.now().isoformat(timespec="minutes"), "cpu_cores": os.cpu_count(),
-    "task": sys.argv[6], "demos": int(sys.argv[12]), "steps": steps, "preset": sys.argv[13], "device": sys.argv[14],
+    "task": sys.argv[6], "demos": demos, "steps": steps, "preset": sys.argv[13], "device": sys.argv[14],
     "seconds": {**phases, "total": round(total)}, "pc_success": info["pc_success"], "n_episodes": info["n_episodes"],
     "eval_seeds": "100000..", "blind_floor_pc_success": floor["pc_success"],
 }

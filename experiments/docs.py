@@ -196,6 +196,8 @@ def throughput_table(data: dict[str, Any]) -> str:
 def quickstart_table(data: dict[str, Any]) -> str:
     """One measured `bash examples/quickstart.sh` (its quickstart_report.json)."""
     t = data["seconds"]
+    if min(t["record"], t["train"], t["evaluate"]) < 0:
+        raise SystemExit("a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT")
     return (
         "| date | cores | demos | steps | recording | training (steps/s with start-up) | evaluation | total "
         "| success (episodes) | blind floor |\n|---|---|---|---|---|---|---|---|---|---|\n"

@@ -3,7 +3,7 @@ the sorting ablation (Table 2 rows 2-7), through LeRobot's own `lerobot-train` /
 
 Every stage skips what already exists, so the pipeline can be re-run after any interruption:
 
-    python -m experiments.reproduce record      # 50 demos per task, EE and joint action spaces
+    python -m experiments.reproduce record      # 50 demos per task, EE (and joint for ACT, row 1) action spaces
     python -m experiments.reproduce train       # ghcbc (EE), act and row1 (joint): same demos/steps/batch
     python -m experiments.reproduce evaluate    # every checkpoint on validation seeds 100000.. (--val-episodes)
     python -m experiments.reproduce test        # best-by-validation and final checkpoint on test seeds 200000..

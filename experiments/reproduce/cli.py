@@ -123,7 +123,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "--cameras",
         default=None,
         help="record: comma-separated cameras of the demos (lerobot-ghcbc-record --cameras, default wrist); "
-        "evaluations render the cameras the demos were recorded with; needs its own --data-dir",
+        "evaluations render the cameras the demos were recorded with; other than wrist it needs its own "
+        "--data-dir, --runs-dir and --results-dir",
     )
     p.add_argument(
         "--policy-flag",
@@ -188,14 +189,18 @@ def parse_args(argv: list[str] | None = None) -> Args:
             if "=" not in kv or kv.startswith(("=", "-")):
                 p.error(f"{option} {kv!r}: expected KEY=VALUE, e.g. {option} {example}")
     if ns.cameras is not None:
-        from lerobot_ghcbc.world import parse_cameras
+        from lerobot_ghcbc.world import CAMERAS, parse_cameras
 
         try:
-            ns.cameras = ",".join(parse_cameras("--cameras", ns.cameras))
+            asked = parse_cameras("--cameras", ns.cameras)
         except ValueError as error:
             p.error(str(error))
+        ns.cameras = ",".join(c for c in CAMERAS if c in asked)  # one spelling per set of cameras
         if ns.cameras != "wrist" and ns.data_dir == REPO / "data":
-            p.error(f"--cameras {ns.cameras} needs its own --data-dir (data/ holds the wrist-only demos)")
+            p.error(
+                f"--cameras {ns.cameras} needs its own --data-dir (data/ holds the wrist-only demos), "
+                "e.g. --data-dir data/cameras"
+            )
     experiment = [
         *(f"--policy-flag {kv!r}" for kv in ns.policy_flag),
         *(f"--train-flag {kv!r}" for kv in ns.train_flag),

@@ -1,5 +1,6 @@
-"""Stage `record`: 50 expert demos per task, in the action spaces the listed policies train on (EE
-pose for GHCBC and its rows, joint for ACT and row 1; the same seeds)."""
+"""Stage `record`: 50 expert demos per task in the EE action space (GHCBC and its rows train on
+them, the blind floor replays them), and in the joint space where a listed policy trains on it
+(ACT, row 1); the same seeds."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from experiments.reproduce.common import DEMO_SEED, Args, bin_, dataset_root, pa
 
 def stage_record(a: Args) -> None:
     for task in a.tasks:
-        needed = {space_of(pol) for t, pol in pairs(a) if t == task}
+        needed = {"ee_pose", *(space_of(pol) for t, pol in pairs(a) if t == task)}
         for space in [s for s in ("ee_pose", "joint") if s in needed]:
             root = dataset_root(a, task, space)
             if (root / "meta" / "info.json").exists():

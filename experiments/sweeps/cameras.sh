@@ -2,9 +2,10 @@
 # Issue 35's camera comparison: GHCBC reading the wrist and the external camera against GHCBC
 # reading the wrist camera alone, on the same demos (recorded once with both cameras, data/cameras/),
 # at the same budget and seed. The wrist-only arm differs only by --policy.image_keys. The two
-# trainings run side by side with one thread each (1.22x the throughput of one after the other,
-# results/train_throughput.json); the checkpoint is chosen on validation seeds and reported on test
-# seeds. Every stage resumes or skips what exists: rerun the same command after an interruption.
+# trainings run side by side with one thread each, so one core is free for evaluations once the
+# cheaper arm is done; the checkpoint is chosen on validation seeds and reported on test seeds.
+# Every stage resumes or skips what exists: rerun the same command after an interruption (Ctrl-C
+# stops both trainings).
 #   TASK=basketball STEPS=6000 bash experiments/sweeps/cameras.sh
 #   STAGES="evaluate test collect" bash experiments/sweeps/cameras.sh   # once both trainings are done
 set -euo pipefail
@@ -32,7 +33,9 @@ for stage in $STAGES; do
       OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 "$PY" -m experiments.reproduce train "${COMMON[@]}" "${WRIST_EXTERNAL[@]}" \
         > logs/cameras_train_wrist_external.log 2>&1 &
       both=$!
-      wait "$wrist"; wait "$both" ;;
+      trap 'kill "$wrist" "$both" 2>/dev/null' INT TERM
+      rc=0; wait "$wrist" || rc=1; wait "$both" || rc=1; trap - INT TERM
+      [ "$rc" = 0 ] || { echo "a training failed: see logs/cameras_train_*.log" >&2; exit 1; } ;;
     *)
       "$PY" -m experiments.reproduce "$stage" "${COMMON[@]}" "${WRIST[@]}"
       "$PY" -m experiments.reproduce "$stage" "${COMMON[@]}" "${WRIST_EXTERNAL[@]}" ;;

@@ -613,12 +613,15 @@ def test_cameras_are_recorded_rendered_at_evaluation_and_kept_apart(
 ) -> None:
     data, runs, results = tmp_path / "data", tmp_path / "runs", tmp_path / "results"
     dirs = ["--data-dir", str(data), "--runs-dir", str(runs), "--results-dir", str(results)]
-    cli.main(["record", "--tasks", "basketball", "--cameras", "wrist, external", *dirs, "--dry-run", *FAST])
+    cli.main(["record", "--tasks", "basketball", "--cameras", "external, wrist", *dirs, "--dry-run", *FAST])
     cmds = _commands(capsys)
     assert len(cmds) == 2 and all("--cameras wrist,external" in c for c in cmds)
     cli.main(["record", "--tasks", "basketball", "--policies", "ghcbc", *dirs, "--dry-run", *FAST])
     (only,) = _commands(capsys)  # GHCBC alone trains on the EE demos: no joint recording
     assert "--action-space ee_pose" in only
+    cli.main(["record", "--tasks", "basketball", "--policies", "act", *dirs, "--dry-run", *FAST])
+    spaces = [c.split("--action-space ")[1].split()[0] for c in _commands(capsys)]
+    assert spaces == ["ee_pose", "joint"]  # the blind floor replays the EE demos whatever is trained
     for space in ("ee_pose", "joint"):
         _recording(data / f"basketball_{space}", cameras=["wrist", "external"])
     run = _fake_run(runs, "basketball", "ghcbc", {600: 1}, 600)

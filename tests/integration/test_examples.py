@@ -112,7 +112,8 @@ def test_quickstart_reports_what_it_did(tmp_path):
     assert report["pc_success"] in (0.0, 100.0) and report["task"] == "push_button"
     seconds = report["seconds"]
     assert all(seconds[k] >= 0 for k in ("record", "train", "evaluate"))
-    assert seconds["total"] >= seconds["record"] + seconds["train"] + seconds["evaluate"]
+    # whole seconds per phase: each may round up by nearly one against the total
+    assert seconds["total"] + 3 >= seconds["record"] + seconds["train"] + seconds["evaluate"]
     assert "== quickstart done in" in proc.stdout and "success rate:" in proc.stdout
     again = run_script("quickstart.sh", REPO, **env)
     assert again.returncode == 0, again.stderr[-3000:]
