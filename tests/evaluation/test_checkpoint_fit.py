@@ -141,7 +141,7 @@ def test_the_env_config_refuses_the_command_line_checkpoint(checkpoint, monkeypa
             ["--env.action_space=ee_pose", "--env.image_height=32", "--env.image_width=40"],
             "outputs joint actions",
         ),
-        ("ghcbc", "ee_pose", ["--env.action_space=ee_pose"], "takes 32 x 40 wrist images"),
+        ("ghcbc", "ee_pose", ["--env.action_space=ee_pose"], "takes 32 x 40 images"),
     ],
 )
 @pytest.mark.slow
