@@ -126,6 +126,11 @@ def _training_step(run: Path) -> int:
     return json.loads(state.read_text())["step"]
 
 
+def _last_checkpoint(run: Path) -> int:
+    last = run / "checkpoints" / "last"
+    return int(last.resolve().name) if last.is_symlink() and (last / "training_state").exists() else 0
+
+
 def test_killed_training_resumes(demos: Path, tmp_path: Path) -> None:
     """Issue 5: kill -9 mid-run, then `--resume=true` continues the step count from the checkpoint."""
     out = tmp_path / "train"
@@ -134,7 +139,8 @@ def test_killed_training_resumes(demos: Path, tmp_path: Path) -> None:
                             stdout=log, stderr=subprocess.STDOUT, env=ENV, start_new_session=True)  # fmt: skip
     try:
         deadline = time.time() + 400
-        while not (out / "checkpoints" / "000004" / "training_state" / "training_step.json").exists():
+        # LeRobot writes the checkpoint, then moves `last` onto it: wait for the link, not the folder.
+        while _last_checkpoint(out) < 4:
             assert proc.poll() is None, (tmp_path / "first.log").read_text()[-4000:]
             assert time.time() < deadline, "no checkpoint within the time limit"
             time.sleep(0.5)
