@@ -73,6 +73,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
         help="test runs whose training has not reached its --steps yet (interim numbers)",
     )
     p.add_argument(
+        "--prior-test",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="test: also test GHCBC with z = 0 on the same seeds (the history diagnostic; "
+        "--no-prior-test halves the test stage of a comparison that does not need it)",
+    )
+    p.add_argument(
         "--confirm-episodes",
         type=int,
         default=50,

@@ -134,7 +134,8 @@ def stage_collect(a: Args) -> None:
         if not val:
             continue
         tests = evaluations(run_dir / "test", TEST_SEED)
-        prior = evaluations(run_dir / "test_prior", TEST_SEED) if pol in LATENT_PRIOR_POLICIES else None
+        with_prior = a.prior_test and pol in LATENT_PRIOR_POLICIES
+        prior = evaluations(run_dir / "test_prior", TEST_SEED) if with_prior else None
         ckpts = checkpoints(run_dir)
         root = dataset_root(a, task, space_of(pol))
         info = (

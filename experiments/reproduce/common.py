@@ -71,6 +71,7 @@ class Args:
     cameras: str | None
     train_seeds: list[int]
     confirm_episodes: int
+    prior_test: bool
     policy_flag: list[str]
     train_flag: list[str]
     data_dir: Path

@@ -154,7 +154,7 @@ def stage_test(a: Args) -> None:
             evaluate_into(
                 a, task, pol, ckpts[step], run_dir / "test" / f"{step:06d}", TEST_SEED, a.test_episodes
             )
-        if pol not in LATENT_PRIOR_POLICIES:
+        if not a.prior_test or pol not in LATENT_PRIOR_POLICIES:
             continue
         for step in steps:
             out = run_dir / "test_prior" / f"{step:06d}"

@@ -16,8 +16,11 @@ SAVE_FREQ="${SAVE_FREQ:-600}"
 STAGES="${STAGES:-record train evaluate test collect}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
+# The comparison is of cameras, not of the history: no z = 0 tests; the checkpoint is chosen on the
+# 20 validation episodes alone unless CONFIRM (episodes for the top 3) says otherwise.
+CONFIRM="${CONFIRM:-0}"
 COMMON=(--tasks "$TASK" --policies ghcbc --cameras wrist,external --data-dir data/cameras --steps "$STEPS"
-        --save-freq "$SAVE_FREQ")
+        --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --no-prior-test)
 # Each arm's own directories (and, for the wrist-only arm, its one policy flag).
 WRIST=(--runs-dir outputs/cameras/wrist --results-dir results/cameras/wrist
        --policy-flag "image_keys=[observation.images.wrist]")

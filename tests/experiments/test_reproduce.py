@@ -481,6 +481,9 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     cli.main([*base, "--policies", "act", "--test-unfinished"])
     (cmd,) = _commands(capsys)
     assert "/sort/act/test/000500.partial" in cmd
+    cli.main([*base, "--policies", "ghcbc", "--no-prior-test"])  # a comparison without the z = 0 runs
+    (cmd,) = _commands(capsys)
+    assert "/sort/ghcbc/test/002000.partial" in cmd and "latent_prior" not in cmd
 
 
 def test_selection_waits_for_its_confirmations_and_follows_them(
