@@ -197,7 +197,9 @@ def quickstart_table(data: dict[str, Any]) -> str:
     """One measured `bash examples/quickstart.sh` (its quickstart_report.json)."""
     t = data["seconds"]
     if min(t["record"], t["train"], t["evaluate"]) < 0:
-        raise SystemExit("a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT")
+        raise SystemExit(
+            "a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT"
+        )
     return (
         "| date | cores | demos | steps | recording | training (steps/s with start-up) | evaluation | total "
         "| success (episodes) | blind floor |\n|---|---|---|---|---|---|---|---|---|---|\n"
@@ -209,8 +211,13 @@ def quickstart_table(data: dict[str, Any]) -> str:
 
 def test_times_table(data: dict[str, Any]) -> str:
     out = ["| test tier | tests passed | wall time |", "|---|---|---|"]
-    out += [f"| {label} | {r.get('passed', 0)} | {r['seconds']:.0f} s |" for label, r in data["tiers"].items()]
-    return "\n".join(out) + f"\n\nSpeed-up on {data['hardware'].split(',')[0]}: {data['speedup']:.2f} x ({data['date'][:10]}).\n"
+    out += [
+        f"| {label} | {r.get('passed', 0)} | {r['seconds']:.0f} s |" for label, r in data["tiers"].items()
+    ]
+    return (
+        "\n".join(out)
+        + f"\n\nSpeed-up on {data['hardware'].split(',')[0]}: {data['speedup']:.2f} x ({data['date'][:10]}).\n"
+    )
 
 
 def seeds_table(summary: dict[str, Any]) -> str:
@@ -242,6 +249,37 @@ def seeds_table(summary: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+CAMERA_ARMS = {"wrist": "wrist only", "wrist_external": "wrist + external"}
+
+
+def cameras_table(summaries: dict[str, Any]) -> str:
+    """Issue 35's camera comparison: one row per arm (results/cameras/<arm>/summary.json) with its
+    validation curve, the checkpoint chosen on it and that checkpoint's test result."""
+    rows = [
+        "| cameras | validation % by step (20 episodes each) | chosen step | test at chosen step % (95 % CI), n "
+        "| test failures | train h (side by side) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for arm, label in CAMERA_ARMS.items():
+        entries = summaries.get(f"results/cameras/{arm}/summary.json")
+        r = (entries or {}).get("basketball", {}).get("ghcbc")
+        if not r:
+            continue
+        curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
+        test = res.result_of(r)
+        n = f", n = {test['n_episodes']}" if test else ""
+        fails = (
+            res._failures(test["failures"], test["n_episodes"], test.get("timeout_over_goal"))
+            if test
+            else "–"
+        )
+        hours = r["curve"][-1].get("train_hours")
+        rows.append(
+            f"| {label} | {curve} | {r['best_step']} | {res._pct(test)}{n} | {fails} | {_fmt(hours, '.2f')} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
 # ------------------------------------------------------------------------------------------- targets
 
 
@@ -250,11 +288,15 @@ class Table:
     """One generated table: `name` (the marker's), its JSON source and how it is rendered."""
 
     name: str
-    source: str
+    source: str  # a JSON file, or a glob whose matches reach `render` as {path: data}
     render: Callable[[Any], str]
 
     def text(self) -> str:
-        return self.render(load(self.source))
+        if "*" not in self.source:
+            return self.render(load(self.source))
+        return self.render(
+            {str(p.relative_to(REPO)): load(str(p.relative_to(REPO))) for p in sorted(REPO.glob(self.source))}
+        )
 
 
 SUMMARY = "results/summary.json"
@@ -278,6 +320,7 @@ TABLES = {
         Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
         Table("test_times", "results/test_times.json", test_times_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
+        Table("cameras", "results/cameras/*/summary.json", cameras_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

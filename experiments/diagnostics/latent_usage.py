@@ -8,6 +8,10 @@ KL(N(mu, sigma) || N(0, I)) is reported per latent dimension. A dimension below 
 nothing about its input; when every dimension is there, the HC token is the same for every
 history and the HCBC branch only adds noise (posterior collapse). Writes <run>/latent_usage.json
 (or --output).
+Beside the KL, what the decoder makes of z on the same samples (normalised action units, real
+future steps only): the L1 error of the predicted chunk against the demos' with z = mu and with
+z = 0, and the mean change of the chunk between the two. Active dimensions with no change mean the
+decoder ignores the history.
 The behavioural check beside it: evaluate the checkpoint again with
 `--policy.latent_prior_at_inference=true` (z = 0) and compare the success rates.
 """
@@ -17,13 +21,15 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import torch
 
 ACTIVE_NATS = 0.01
 
 
-def latent_kl_per_dim(model_dir: Path, root: Path, n_samples: int, seed: int) -> list[float]:
+def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict[str, Any]:
+    """{"kl_per_dim", "l1_encoder_z", "l1_zero_z", "action_change"} of one checkpoint."""
     from lerobot.datasets.factory import resolve_delta_timestamps
     from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
     from lerobot.policies.factory import make_pre_post_processors
@@ -44,11 +50,26 @@ def latent_kl_per_dim(model_dir: Path, root: Path, n_samples: int, seed: int) ->
     pre, _ = make_pre_post_processors(policy.config, pretrained_path=str(model_dir))
     index = torch.randperm(len(dataset), generator=torch.Generator().manual_seed(seed))[:n_samples]
     batch = pre(torch.utils.data.default_collate([dataset[int(i)] for i in index]))
+    config = policy.config
+    config.latent_sample_at_inference = False  # z = mu: the encoder's own reading of the history
     with torch.no_grad():
         inputs = policy.build_training_inputs(batch)
-        _, (mu, log_sigma_x2) = policy.model(inputs)
+        chunk_mu, (mu, log_sigma_x2) = policy.model(inputs)
+        config.latent_prior_at_inference = True
+        chunk_zero, _ = policy.model(inputs)
     kl = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
-    return [round(float(v), 5) for v in kl]
+    valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
+
+    def mean_abs(x: torch.Tensor) -> float:
+        return round(float((x.abs() * valid).sum() / (valid.sum() * x.shape[-1])), 5)
+
+    target = inputs["future_actions"]
+    return {
+        "kl_per_dim": [round(float(v), 5) for v in kl],
+        "l1_encoder_z": mean_abs(chunk_mu - target),
+        "l1_zero_z": mean_abs(chunk_zero - target),
+        "action_change": mean_abs(chunk_mu - chunk_zero),
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -64,10 +85,15 @@ def main(argv: list[str] | None = None) -> None:
         p.error(f"--run {a.run}: no checkpoints/<step>/pretrained_model inside; pass a lerobot-train output_dir")
     rows = []
     for ckpt in ckpts:
-        kl = latent_kl_per_dim(ckpt / "pretrained_model", a.root, a.samples, a.seed)
-        rows.append({"step": int(ckpt.name), "kl_per_dim": kl, "kl_total": round(sum(kl), 4),
-                     "active_dims": sum(v > ACTIVE_NATS for v in kl)})  # fmt: skip
-        print(f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims")
+        usage = latent_usage(ckpt / "pretrained_model", a.root, a.samples, a.seed)
+        kl = usage["kl_per_dim"]
+        rows.append({"step": int(ckpt.name), "kl_total": round(sum(kl), 4),
+                     "active_dims": sum(v > ACTIVE_NATS for v in kl), **usage})  # fmt: skip
+        print(
+            f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims; "
+            f"L1 {usage['l1_encoder_z']:.4f} with z, {usage['l1_zero_z']:.4f} with z = 0, "
+            f"change {usage['action_change']:.4f}"
+        )
     out = a.output or a.run / "latent_usage.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     report = {"samples": a.samples, "seed": a.seed, "active_threshold_nats": ACTIVE_NATS, "checkpoints": rows}

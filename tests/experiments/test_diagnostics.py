@@ -1,12 +1,18 @@
 """The lab's diagnostics (experiments/diagnostics): the sort box-visibility projection agrees with MuJoCo's rendering; the
-action-lead check finds demo rests and still video stretches."""
+action-lead check finds demo rests and still video stretches; the latent-usage report measures the KL and what z changes."""
+
+import json
+from pathlib import Path
 
 import numpy as np
-from experiments.diagnostics import action_lead, gripper_trace
+import pytest
+import torch
+from experiments.diagnostics import action_lead, gripper_trace, latent_usage
 from experiments.diagnostics import target_visibility as visibility
 
 from lerobot_ghcbc.constants import WRIST_CAMERA
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
+from tests.policy.policy_helpers import TINY, dataset_config, make_dataset
 
 
 def _dominant(pixel: np.ndarray, channel: int) -> bool:
@@ -126,3 +132,40 @@ def test_aggregate_counts_hovers_and_the_offset_at_the_opening():
     assert s["median_planned_open_offset_hovering"] == 18.0
     assert s["median_planned_open_offset_successes"] == 10.0
     assert gripper_trace.aggregate(episodes[-1:]) == {"n_episodes": 1, "n_reached_goal": 0}
+
+
+def _checkpoint(run: Path, dataset, mu_bias: float) -> None:
+    """A tiny GHCBC checkpoint whose HC encoder says mu = `mu_bias` for every history."""
+    from lerobot.policies.factory import make_pre_post_processors
+
+    from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+    torch.manual_seed(0)
+    config = dataset_config(dataset)
+    policy = GHCBCPolicy(config)
+    head = policy.model.latent_output_proj
+    with torch.no_grad():
+        head.weight.zero_()
+        head.bias.zero_()
+        head.bias[: config.latent_dim] = mu_bias  # mu; 2 log sigma = 0 (sigma = 1)
+    model = run / "checkpoints" / "000001" / "pretrained_model"
+    policy.save_pretrained(model)
+    for processor in make_pre_post_processors(config, dataset_stats=dataset.meta.stats):
+        processor.save_pretrained(model)
+
+
+@pytest.mark.parametrize("mu_bias", [0.0, 2.0])
+def test_latent_usage_reports_the_kl_and_what_z_changes_in_the_chunk(tmp_path: Path, mu_bias: float) -> None:
+    dataset = make_dataset(tmp_path / "dataset")
+    run = tmp_path / "run"
+    _checkpoint(run, dataset, mu_bias)
+    out = tmp_path / "usage.json"
+    latent_usage.main(["--run", str(run), "--root", str(dataset.root), "--samples", "8", "--output", str(out)])
+    (row,) = json.loads(out.read_text())["checkpoints"]
+    assert row["step"] == 1 and len(row["kl_per_dim"]) == TINY["latent_dim"]
+    if mu_bias == 0:  # the prior itself: nothing to read, nothing changes
+        assert row["kl_total"] == 0 and row["active_dims"] == 0
+        assert row["action_change"] == 0 and row["l1_encoder_z"] == row["l1_zero_z"]
+    else:  # KL(N(2, 1) || N(0, 1)) = 2 nats per dimension, and the decoder sees the difference
+        assert row["kl_per_dim"] == pytest.approx([2.0] * len(row["kl_per_dim"]), abs=1e-3)
+        assert row["active_dims"] == len(row["kl_per_dim"])
+        assert row["action_change"] > 1e-3 and row["l1_encoder_z"] != row["l1_zero_z"]
