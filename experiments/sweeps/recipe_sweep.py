@@ -28,6 +28,7 @@ import sys
 import time
 from pathlib import Path
 
+from experiments.reproduce.collect import copy_portable
 from experiments.reproduce.results import wilson_interval, write_atomic
 from experiments.sweeps.recipe_table import BUDGET_MIN, TARGET, markdown
 from lerobot_ghcbc.datasets.video import best_video_backend
@@ -101,6 +102,19 @@ VARIANTS: dict[str, dict] = {
             "--scheduler.decay_lr=1e-05",
         ],
     },
+    # Issue 34 item 7, the quickstart on a slow instance (~0.9 steps/s: 10 min leave ~400 steps):
+    # the recipe at 400 steps (cosine over the run) and the levers that may learn faster per step,
+    # each on two training seeds (one seed's curve says little at 20 episodes).
+    **{
+        f"{name}{suffix}": {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, **extra}, **seed}
+        for name, extra in {
+            "P_recipe_400": {},
+            "Q_recipe_400_lr3e-4": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4},
+            "R_recipe_400_free_bits": {"kl_free_nats": 0.5},
+            "S_recipe_400_lr3e-4_free_bits": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4, "kl_free_nats": 0.5},
+        }.items()
+        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
+    },
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
@@ -151,7 +165,7 @@ def train_command(name: str, spec: dict, device: str) -> list[str]:
         f"--batch_size={spec.get('batch_size', 8)}",
         "--num_workers=1",
         "--log_freq=50",
-        "--seed=1000",
+        f"--seed={spec.get('seed', 1000)}",
         f"--output_dir={RUNS / name}",
         *spec.get("train_flags", []),
     ]
@@ -252,8 +266,10 @@ def summarise(name: str, spec: dict) -> dict | None:
         p["cpu_minutes"] = round(p["step"] * seconds / 60, 2) if seconds else None
     reached = [p for p in points if p["pc_success"] >= TARGET and p["cpu_minutes"] is not None]
     within = [p for p in points if p["cpu_minutes"] is not None and p["cpu_minutes"] <= BUDGET_MIN]
+    newest = max(info.stat().st_mtime for info in (out / "eval").glob("[0-9]*/eval_info.json"))
     return {
         "name": name,
+        "measured": dt.date.fromtimestamp(newest).isoformat(),
         "policy": spec["policy"],
         "dataset": f"data/{TASK}_{spec.get('space', 'ee_pose')}",
         "demos": spec.get("episodes", 50),
@@ -273,7 +289,18 @@ def summarise(name: str, spec: dict) -> dict | None:
 
 
 def collect() -> Path:
-    entries = [e for name, spec in VARIANTS.items() if (e := summarise(name, spec))]
+    """results/recipe.json from the runs on disk; a variant whose run is gone (another machine, an
+    earlier session) keeps its committed entry. Each run's eval files are copied to results/recipe/."""
+    path = REPO / "results" / "recipe.json"
+    committed = {e["name"]: e for e in json.loads(path.read_text())["variants"]} if path.exists() else {}
+    entries = []
+    for name, spec in VARIANTS.items():
+        if entry := summarise(name, spec):
+            entries.append(entry)
+            for info in sorted((RUNS / name / "eval").glob("[0-9]*/eval_info.json")):
+                copy_portable(info, REPO / "results" / "recipe" / name / f"{info.parent.name}.json")
+        elif name in committed:
+            entries.append(committed[name])
     result = {
         "task": TASK,
         "date": dt.date.today().isoformat(),
@@ -283,7 +310,6 @@ def collect() -> Path:
         "target_pc": TARGET,
         "variants": entries,
     }
-    path = REPO / "results" / "recipe.json"
     write_atomic(path, json.dumps(result, indent=2) + "\n")
     write_atomic(REPO / "results" / "recipe.md", markdown(entries))
     plot(entries, REPO / "results" / "recipe.png")
