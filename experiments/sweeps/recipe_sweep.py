@@ -107,6 +107,7 @@ VARIANTS: dict[str, dict] = {
     # each on two training seeds (one seed's curve says little at 20 episodes).
     **{
         f"{name}{suffix}": {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, **extra}, **seed}
+        | ({"timed_as": name} if suffix else {})  # a training seed changes nothing per step
         for name, extra in {
             "P_recipe_400": {},
             "Q_recipe_400_lr3e-4": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4},
@@ -257,7 +258,7 @@ def summarise(name: str, spec: dict) -> dict | None:
                        "ci95": list(wilson_interval(k, n))})  # fmt: skip
     if not points:
         return None
-    timing = RUNS / f"{name}.timing.json"
+    timing = RUNS / f"{spec.get('timed_as', name)}.timing.json"
     alone = json.loads(timing.read_text()) if timing.exists() else None
     # CPU-minutes from the speed measured alone when there is one, else the run's own (shared) speed.
     seconds = alone["seconds_per_step"] if alone else step_seconds(RUNS / f"{name}.train.log")
@@ -351,7 +352,8 @@ def main(argv: list[str] | None = None) -> None:
     device = a.device or best_device()
     if a.time:
         for name in a.only or list(VARIANTS):
-            time_alone(name, VARIANTS[name], device)
+            if "timed_as" not in VARIANTS[name]:
+                time_alone(name, VARIANTS[name], device)
     elif not a.collect:
         for name in a.only or list(VARIANTS):
             print(f"[sweep] {name}", flush=True)
