@@ -28,8 +28,10 @@ def markdown(entries: list[dict]) -> str:
         best_cell = (
             f"{best['pc_success']:.0f} ({best['ci95'][0]:.0f}-{best['ci95'][1]:.0f}) at {best['step']}"
         )
+        # A speed from the sweep's own (shared) run is no speed: marked, with the CPU-minutes from it.
+        shared = " (CPU shared)" if str(e.get("seconds_per_step_measured", "")).startswith("during") else ""
         rows.append(
-            f"| {e['name']} | {e['policy']} | {e['steps']} | {e['seconds_per_step'] or 'n/a'} | {curve} "
+            f"| {e['name']} | {e['policy']} | {e['steps']} | {e['seconds_per_step'] or 'n/a'}{shared} | {curve} "
             f"| {best_cell} | {to_80} | {at_budget} |"
         )
     return "\n".join(rows) + "\n"
