@@ -257,8 +257,8 @@ def cameras_table(summaries: dict[str, Any]) -> str:
     validation curve, the checkpoint chosen on it and that checkpoint's test result."""
     rows = [
         "| cameras | validation % by step (20 episodes each) | chosen step | test at chosen step % (95 % CI), n "
-        "| test failures | train h (side by side) |",
-        "|---|---|---|---|---|---|",
+        "| its failures | test at the final step % (95 % CI) | train h (side by side) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for arm, label in CAMERA_ARMS.items():
         entries = summaries.get(f"results/cameras/{arm}/summary.json")
@@ -275,7 +275,8 @@ def cameras_table(summaries: dict[str, Any]) -> str:
         )
         hours = r["curve"][-1].get("train_hours")
         rows.append(
-            f"| {label} | {curve} | {r['best_step']} | {res._pct(test)}{n} | {fails} | {_fmt(hours, '.2f')} |"
+            f"| {label} | {curve} | {r['best_step']} | {res._pct(test)}{n} | {fails} "
+            f"| {res._pct(res.result_of(r, 'final'))} @{r['final_step']} | {_fmt(hours, '.2f')} |"
         )
     return "\n".join(rows) + "\n"
 
