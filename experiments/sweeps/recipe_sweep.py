@@ -352,7 +352,9 @@ def main(argv: list[str] | None = None) -> None:
     device = a.device or best_device()
     if a.time:
         for name in a.only or list(VARIANTS):
-            if "timed_as" not in VARIANTS[name]:
+            if base := VARIANTS[name].get("timed_as"):
+                print(f"[sweep] {name}: timed as {base} (it differs only by the training seed)", flush=True)
+            else:
                 time_alone(name, VARIANTS[name], device)
     elif not a.collect:
         for name in a.only or list(VARIANTS):
