@@ -7,8 +7,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from lerobot_ghcbc.datasets.check import INFO_FILE
+
 INCOMPLETE_MARK = ".incomplete-"
-INFO_FILE = "meta/info.json"
 # What a LeRobotDataset directory holds (v3.0: written by LeRobot, or by a Hub download), by top-level
 # entry: the file suffixes allowed below it (None: anything). `--overwrite` replaces nothing else.
 DATASET_ENTRIES: dict[str, tuple[str, ...] | None] = {

@@ -63,7 +63,8 @@ def quiet_libav() -> Iterator[None]:
     try:
         yield
     finally:
-        av.logging.set_libav_level(av.logging.INFO)  # libav's default
+        # PyAV can set libav's level but not read it back: restore libav's own default.
+        av.logging.set_libav_level(av.logging.INFO)
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ from lerobot.configs.types import FeatureType, PolicyFeature
 from lerobot_ghcbc.constants import OBS_WRIST_IMAGE
 
 
-class GHCBCConfig(Protocol):
+class CameraFields(Protocol):
     """The fields of ``configuration_ghcbc.GHCBCConfig`` read here (no import: no cycle)."""
 
     image_key: str | None
@@ -33,7 +33,7 @@ class GHCBCConfig(Protocol):
     def uses_history_images(self) -> bool: ...
 
 
-def check_camera_fields(config: GHCBCConfig) -> None:
+def check_camera_fields(config: CameraFields) -> None:
     """The camera fields' values on their own (no features needed): raises ``ValueError``."""
     if config.image_keys is not None:
         config.image_keys = list(config.image_keys)
@@ -51,7 +51,7 @@ def check_camera_fields(config: GHCBCConfig) -> None:
         )
 
 
-def camera_keys(config: GHCBCConfig) -> list[str]:
+def camera_keys(config: CameraFields) -> list[str]:
     """The cameras whose vision tokens the encoder sees, in token order."""
     if config.image_key is not None:
         return [config.image_key]
@@ -60,7 +60,7 @@ def camera_keys(config: GHCBCConfig) -> list[str]:
     return [key for key, feature in config.input_features.items() if feature.type is FeatureType.VISUAL]
 
 
-def history_camera(config: GHCBCConfig) -> str:
+def history_camera(config: CameraFields) -> str:
     """The camera whose pooled feature the HC history holds (see the module docstring)."""
     if config.image_key is not None:
         return config.image_key
@@ -77,7 +77,7 @@ def history_camera(config: GHCBCConfig) -> str:
     )
 
 
-def check_camera_features(config: GHCBCConfig, min_side: int) -> None:
+def check_camera_features(config: CameraFields, min_side: int) -> None:
     """The cameras against ``input_features``: each a 3 x H x W image feature, the history camera among them."""
     available = sorted(config.input_features)
     images = [key for key, f in config.input_features.items() if f.type is FeatureType.VISUAL]

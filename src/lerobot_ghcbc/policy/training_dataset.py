@@ -20,12 +20,18 @@ import json
 from pathlib import Path
 from typing import Any, Protocol
 
-from lerobot_ghcbc.datasets.check import DatasetError, DatasetSummary, check_dataset, is_dataset_dir
+from lerobot_ghcbc.datasets.check import (
+    INFO_FILE,
+    DatasetError,
+    DatasetSummary,
+    check_dataset,
+    is_dataset_dir,
+)
 from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.segments import read_annotation_info
 
 
-class GHCBCConfig(Protocol):
+class DatasetChecks(Protocol):
     """What this module uses of ``GHCBCConfig`` (a protocol: the config module imports this one)."""
 
     def validate_features(self) -> None: ...
@@ -41,17 +47,15 @@ class GHCBCConfig(Protocol):
     def n_history_steps(self) -> int: ...
 
 
-INFO_FILE = "meta/info.json"
 
-
-def check_training_dataset(config: GHCBCConfig, features: dict[str, Any], root: str | Path | None) -> None:
+def check_training_dataset(config: DatasetChecks, features: dict[str, Any], root: str | Path | None) -> None:
     """Raise ``GHCBCConfigError`` unless the dataset (its ``meta/info.json`` ``features``, at
     ``root``) carries the annotations ``config`` trains on, segmented at its thresholds."""
     root = None if root is None else str(root)
     config.check_dataset_annotations(features, annotation_info=read_annotation_info(root), root=root)
 
 
-def check_command_line_dataset(config: GHCBCConfig, args: list[str] | None = None) -> None:
+def check_command_line_dataset(config: DatasetChecks, args: list[str] | None = None) -> None:
     """Under ``lerobot-train``: validate ``config`` against the features of the local dataset that
     the command line (``args``, default ``sys.argv[1:]``) names, as ``make_policy`` will fill them.
     Nothing happens without such a dataset (another command, a Hub-only dataset, a rename map)."""
@@ -103,7 +107,7 @@ def _checked_files(root: str, repo_id: str, flag: str) -> DatasetSummary:
 
 
 def check_episode_lengths(
-    config: GHCBCConfig,
+    config: DatasetChecks,
     summary: DatasetSummary,
     episodes: list[int] | None = None,
     flag: str = "--dataset.root",
