@@ -281,6 +281,50 @@ def cameras_table(summaries: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+HISTORY_RUN = re.compile(r"results/history/(?P<run>[^/]+)/(?P<file>[^/]+)\.json$")
+
+
+def history_table(files: dict[str, Any]) -> str:
+    """Issue 33 item 2, one row per checkpoint of each history run (results/history/<run>/): the HC
+    latent's KL and what the decoder makes of it (latent_usage*.json), the checkpoint's validation
+    success, and at the chosen step the paired test, encoder z against z = 0 (summary.json)."""
+    rows = [
+        "| run | step | KL, nats (dims active of 32) | L1 to the demos, z = mu / z = 0 | chunk change z = mu vs 0 "
+        "| validation % (20 episodes) | test, encoder z / z = 0 % (n) | discordant (z only / zero only) | McNemar p |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    latent: dict[str, dict[int, dict[str, Any]]] = {}
+    summaries: dict[str, dict[str, Any]] = {}
+    for path, data in files.items():
+        m = HISTORY_RUN.match(path)
+        if not m:
+            continue
+        if m["file"] == "summary":
+            summaries[m["run"]] = next(iter(data.values()), {}).get("ghcbc") or {}
+        elif m["file"].startswith("latent_usage"):
+            for c in data["checkpoints"]:
+                latent.setdefault(m["run"], {})[c["step"]] = c
+    for run in sorted(set(latent) | set(summaries)):
+        r = summaries.get(run, {})
+        val = {p["step"]: p["pc_success"] for p in r.get("curve", [])}
+        hist = r.get("history_effect") or {}
+        for step in sorted(set(latent.get(run, {})) | set(val)):
+            c = latent.get(run, {}).get(step)
+            kl = f"{c['kl_total']:.2f} ({c['active_dims']})" if c else "–"
+            l1 = f"{c['l1_encoder_z']:.4f} / {c['l1_zero_z']:.4f}" if c and "l1_encoder_z" in c else "–"
+            change = f"{c['action_change']:.4f}" if c and "action_change" in c else "–"
+            test = ("–", "–", "–")
+            if hist and step == r.get("best_step"):
+                test = (
+                    f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} ({hist['n_episodes']})",
+                    f"{hist['discordant'][0]} / {hist['discordant'][1]}",
+                    f"{hist['p_value']:.2f}",
+                )
+            v = f"{val[step]:.0f}" if step in val else "–"
+            rows.append(f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |")
+    return "\n".join(rows) + "\n"
+
+
 # ------------------------------------------------------------------------------------------- targets
 
 
@@ -322,6 +366,7 @@ TABLES = {
         Table("test_times", "results/test_times.json", test_times_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
+        Table("history", "results/history/*/*.json", history_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

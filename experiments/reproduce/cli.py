@@ -61,6 +61,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
     )
     p.add_argument("--eval-batch-size", type=int, default=2)
     p.add_argument(
+        "--eval-jobs",
+        type=int,
+        default=1,
+        help="evaluate, test: run this many lerobot-eval processes at once, each on cores / N threads "
+        "(what it buys on this machine: benchmarks/eval_jobs.py, results/eval_jobs.json)",
+    )
+    p.add_argument(
         "--eval-steps",
         type=int,
         nargs="+",
@@ -171,6 +178,7 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "val_episodes",
         "test_episodes",
         "eval_batch_size",
+        "eval_jobs",
         "episode_length",
     ):
         value = getattr(ns, name)

@@ -72,6 +72,7 @@ class Args:
     train_seeds: list[int]
     confirm_episodes: int
     prior_test: bool
+    eval_jobs: int
     policy_flag: list[str]
     train_flag: list[str]
     data_dir: Path
@@ -81,12 +82,14 @@ class Args:
     dry_run: bool
 
 
-def run(cmd: list[str], dry_run: bool, log: Path | None = None) -> None:
+def run(cmd: list[str], dry_run: bool, log: Path | None = None, threads: int | None = None) -> None:
+    """Run `cmd` (its output appended to `log`); `threads`: its torch/OpenMP thread count."""
     print("+", shlex.join(cmd), flush=True)
     if dry_run:
         return
     env = {
         **os.environ,
+        **({"OMP_NUM_THREADS": str(threads), "MKL_NUM_THREADS": str(threads)} if threads else {}),
         "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
         "HF_HUB_OFFLINE": "1",
         "WANDB_MODE": "disabled",

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import shutil
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
 
 from experiments.reproduce.common import (
@@ -80,10 +83,24 @@ def evaluate_into(
     if tmp.exists() and not a.dry_run:
         shutil.rmtree(tmp)
     cmd = eval_command(a, task, pol, model, tmp, seed, n_episodes, list(extra))
-    run(cmd, a.dry_run, log=out.parent / f"{out.name}.log")
+    threads = max(1, (os.cpu_count() or 1) // a.eval_jobs) if a.eval_jobs > 1 else None
+    run(cmd, a.dry_run, log=out.parent / f"{out.name}.log", threads=threads)
     if not a.dry_run:
         attach_failures(tmp)
         tmp.rename(out)
+
+
+def run_jobs(a: Args, jobs: list[Callable[[], None]]) -> None:
+    """Run `jobs` (evaluations) `a.eval_jobs` at a time, in order; the first failure is raised once
+    the others have finished, so no completed evaluation is lost."""
+    if a.eval_jobs <= 1 or a.dry_run or len(jobs) <= 1:
+        for job in jobs:
+            job()
+        return
+    with ThreadPoolExecutor(max_workers=a.eval_jobs) as pool:
+        futures = [pool.submit(job) for job in jobs]
+    for future in futures:
+        future.result()
 
 
 def evaluations(eval_root: Path, seed: int) -> dict[int, EvalPoint]:
@@ -98,20 +115,28 @@ def evaluations(eval_root: Path, seed: int) -> dict[int, EvalPoint]:
 def stage_evaluate(a: Args) -> None:
     """Every checkpoint on `--val-episodes` validation episodes; then, once training is finished,
     the top CONFIRM_TOP of them again on `--confirm-episodes` (the selection's larger sample)."""
+    validate = []
+    for task, pol, seed in runs(a):
+        run_dir = run_dir_of(a, task, pol, seed)
+        for step, model in checkpoints(run_dir):
+            if a.eval_steps is None or step in a.eval_steps:
+                out = run_dir / "eval" / f"{step:06d}"
+                validate.append(partial(evaluate_into, a, task, pol, model, out, VAL_SEED, a.val_episodes))
+    run_jobs(a, validate)
+    confirm = []
     for task, pol, seed in runs(a):
         run_dir = run_dir_of(a, task, pol, seed)
         ckpts = dict(checkpoints(run_dir))
-        for step, model in ckpts.items():
-            if a.eval_steps is not None and step not in a.eval_steps:
-                continue
-            evaluate_into(a, task, pol, model, run_dir / "eval" / f"{step:06d}", VAL_SEED, a.val_episodes)
         done, target = last_step(run_dir), target_steps(run_dir)
         if a.confirm_episodes <= 0 or done is None or target is None or done < target:
             continue  # confirm only on the finished curve: the top 3 of a partial one may change
         val = [p for s, p in evaluations(run_dir / "eval", VAL_SEED).items() if s in ckpts]
         for step in confirm_candidates(val):
             out = run_dir / "eval_confirm" / f"{step:06d}"
-            evaluate_into(a, task, pol, ckpts[step], out, VAL_SEED, a.confirm_episodes)
+            confirm.append(
+                partial(evaluate_into, a, task, pol, ckpts[step], out, VAL_SEED, a.confirm_episodes)
+            )
+    run_jobs(a, confirm)
 
 
 def reported_steps(run_dir: Path, confirm_episodes: int = 0) -> tuple[int, int] | None:
@@ -135,6 +160,8 @@ def reported_steps(run_dir: Path, confirm_episodes: int = 0) -> tuple[int, int] 
 
 
 def stage_test(a: Args) -> None:
+    headline: list[Callable[[], None]] = []
+    prior_tests: list[Callable[[], None]] = []
     for task, pol, seed in runs(a):
         run_dir = run_dir_of(a, task, pol, seed)
         done, target = last_step(run_dir), target_steps(run_dir)
@@ -151,15 +178,19 @@ def stage_test(a: Args) -> None:
         # The headline tests first, the z = 0 diagnostics after: a session that ends mid-stage
         # then loses a diagnostic, not a reported number.
         for step in steps:
-            evaluate_into(
-                a, task, pol, ckpts[step], run_dir / "test" / f"{step:06d}", TEST_SEED, a.test_episodes
+            out = run_dir / "test" / f"{step:06d}"
+            headline.append(
+                partial(evaluate_into, a, task, pol, ckpts[step], out, TEST_SEED, a.test_episodes)
             )
         if not a.prior_test or pol not in LATENT_PRIOR_POLICIES:
             continue
         for step in steps:
             out = run_dir / "test_prior" / f"{step:06d}"
             prior = ["--policy.latent_prior_at_inference=true"]
-            evaluate_into(a, task, pol, ckpts[step], out, TEST_SEED, a.test_episodes, prior)
+            prior_tests.append(
+                partial(evaluate_into, a, task, pol, ckpts[step], out, TEST_SEED, a.test_episodes, prior)
+            )
+    run_jobs(a, headline + prior_tests)
 
 
 def blind_floor_available() -> bool:

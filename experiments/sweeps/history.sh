@@ -8,7 +8,8 @@
 # Every stage resumes or skips what exists: rerun the same command after an interruption.
 #   TASK=basketball FREE_NATS=0.5 BETA=10 STEPS=7500 SAVE_FREQ=1500 CONFIRM=0 bash experiments/sweeps/history.sh
 # SAVE_FREQ (default STEPS / 10) sets the checkpoint and validation schedule; CONFIRM (default 50) the
-# episodes of the top-3 confirmation before the test (0: choose on the 20 validation episodes alone).
+# episodes of the top-3 confirmation before the test (0: choose on the 20 validation episodes alone);
+# EVAL_JOBS (default 1) the evaluations run side by side (the driver's --eval-jobs).
 # The run's directories carry the step count: the cosine schedule depends on it.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,11 +19,13 @@ BETA="${BETA:-10}"
 STEPS="${STEPS:-15000}"
 SAVE_FREQ="${SAVE_FREQ:-$((STEPS / 10))}"
 CONFIRM="${CONFIRM:-50}"
+EVAL_JOBS="${EVAL_JOBS:-1}"
 STAGES="${STAGES:-record train evaluate test collect latent}"
 TAG="history/${TASK}_free${FREE_NATS}_beta${BETA}_steps${STEPS}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
-RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
+RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --eval-jobs "$EVAL_JOBS"
+     --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
      --policy-flag "kl_free_nats=$FREE_NATS" --policy-flag "kl_weight=$BETA")
 for stage in $STAGES; do
   case "$stage" in

@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import json
 import shutil
+import sys
+import threading
+import time
+from functools import partial
 from pathlib import Path
 
 import pytest
@@ -462,20 +466,20 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     cli.main(base)
     out = capsys.readouterr().out
     cmds = [c[2:] for c in out.splitlines() if c.startswith("+ ")]
-    # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; the final checkpoint's (2000)
-    # headline test comes before both z=0 runs. row1: best == final == 1000, once (plain). act:
+    # ghcbc: best 1000 (tie with 1500 -> earlier) is tested already; every run's headline tests
+    # (ghcbc's final 2000; row1: best == final == 1000, once) come before the z=0 runs. act:
     # unfinished, skipped.
     where = [
         (c.split("--output_dir=")[1].split()[0].split(str(tmp_path))[1], "latent_prior" in c) for c in cmds
     ]
     assert where == [
         ("/sort/ghcbc/test/002000.partial", False),
+        ("/sort/row1/test/001000.partial", False),
         ("/sort/ghcbc/test_prior/001000.partial", True),
         ("/sort/ghcbc/test_prior/002000.partial", True),
-        ("/sort/row1/test/001000.partial", False),
     ]
     assert all("--seed=200000" in c and "--eval.n_episodes=100" in c for c in cmds)
-    assert "--env.action_space=joint" in cmds[-1] and "sort/act: training not finished" in out.replace(
+    assert "--env.action_space=joint" in cmds[1] and "sort/act: training not finished" in out.replace(
         str(tmp_path), ""
     )
     cli.main([*base, "--policies", "act", "--test-unfinished"])
@@ -484,6 +488,53 @@ def test_test_stage_scores_best_by_validation_and_final_on_test_seeds(
     cli.main([*base, "--policies", "ghcbc", "--no-prior-test"])  # a comparison without the z = 0 runs
     (cmd,) = _commands(capsys)
     assert "/sort/ghcbc/test/002000.partial" in cmd and "latent_prior" not in cmd
+
+
+def test_eval_jobs_run_side_by_side_in_order_on_their_share_of_the_cores(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    a = cli.parse_args(["test", "--eval-jobs", "2", *FAST])
+    together = threading.Barrier(2, timeout=10)  # breaks unless two jobs run at the same time
+    started: list[int] = []
+
+    def job(i: int) -> None:
+        started.append(i)
+        together.wait()
+
+    evaluate.run_jobs(a, [partial(job, i) for i in range(4)])
+    assert started[:2] in ([0, 1], [1, 0]) and sorted(started) == [0, 1, 2, 3]
+
+    def fails() -> None:
+        raise RuntimeError("eval 1 failed")
+
+    finished: list[str] = []
+    with pytest.raises(RuntimeError, match="eval 1 failed"):
+        evaluate.run_jobs(a, [fails, lambda: (time.sleep(0.2), finished.append("other"))])
+    assert finished == ["other"]  # the other evaluation is not abandoned
+
+    log = tmp_path / "env.log"
+    cmd = [
+        sys.executable,
+        "-c",
+        "import os; print(os.environ['OMP_NUM_THREADS'], os.environ['MKL_NUM_THREADS'])",
+    ]
+    common.run(cmd, dry_run=False, log=log, threads=3)
+    assert log.read_text().split("\n")[-2] == "3 3"
+    monkeypatch.setattr(evaluate.os, "cpu_count", lambda: 2)
+    seen: list[int | None] = []
+
+    def fake_eval(cmd: list[str], dry_run: bool, log: Path, threads: int | None = None) -> None:
+        seen.append(threads)
+        Path(next(c for c in cmd if c.startswith("--output_dir=")).split("=", 1)[1]).mkdir()
+
+    monkeypatch.setattr(evaluate, "run", fake_eval)
+    model = tmp_path / "model"
+    evaluate.evaluate_into(a, "sort", "ghcbc", model, tmp_path / "out2", 200_000, 2)
+    one_job = cli.parse_args(["test", *FAST])
+    evaluate.evaluate_into(one_job, "sort", "ghcbc", model, tmp_path / "out1", 200_000, 2)
+    assert seen == [1, None]  # 2 jobs on 2 cores: one thread each; one job: torch's default
+    with pytest.raises(SystemExit):
+        cli.parse_args(["test", "--eval-jobs", "0", *FAST])
 
 
 def test_selection_waits_for_its_confirmations_and_follows_them(
