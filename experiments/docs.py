@@ -318,7 +318,7 @@ def history_table(files: dict[str, Any]) -> str:
                 test = (
                     f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} ({hist['n_episodes']})",
                     f"{hist['discordant'][0]} / {hist['discordant'][1]}",
-                    f"{hist['p_value']:.2f}",
+                    f"{hist['p_value']:.3f}",
                 )
             v = f"{val[step]:.0f}" if step in val else "–"
             rows.append(f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |")

@@ -46,3 +46,42 @@ def test_blocks_are_rerendered_and_prose_is_kept() -> None:
 def test_an_unknown_block_is_an_error() -> None:
     with pytest.raises(SystemExit, match="unknown generated block 'nope'"):
         docs.render_blocks("<!-- generated:nope -->\n| a |\n<!-- /generated -->\n", "x.md")
+
+
+def test_history_table_joins_each_runs_latent_readings_validation_and_paired_test() -> None:
+    run = "results/history/basketball_free1_beta10_steps600"
+    reading = {
+        "kl_total": 4.0,
+        "active_dims": 30,
+        "l1_encoder_z": 0.05,
+        "l1_zero_z": 0.06,
+        "action_change": 0.002,
+    }
+    summary = {
+        "basketball": {
+            "ghcbc": {
+                "curve": [{"step": 300, "pc_success": 10.0}, {"step": 600, "pc_success": 35.0}],
+                "best_step": 600,
+                "history_effect": {
+                    "pc_encoder_z": 40.0,
+                    "pc_zero_z": 31.0,
+                    "n_episodes": 100,
+                    "discordant": [12, 3],
+                    "p_value": 0.035,
+                },
+            }
+        }
+    }
+    files = {
+        f"{run}/latent_usage_step300.json": {
+            "checkpoints": [{"step": 300, "kl_total": 0.0, "active_dims": 0}]
+        },
+        f"{run}/latent_usage.json": {"checkpoints": [{"step": 600, **reading}]},
+        f"{run}/summary.json": summary,
+        "results/history/README.json": {},  # not a run's file: ignored
+    }
+    rows = docs.history_table(files).splitlines()[2:]
+    assert rows == [
+        "| basketball_free1_beta10_steps600 | 300 | 0.00 (0) | – | – | 10 | – | – | – |",
+        "| basketball_free1_beta10_steps600 | 600 | 4.00 (30) | 0.0500 / 0.0600 | 0.0020 | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",
+    ]
