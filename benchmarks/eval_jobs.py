@@ -1,7 +1,7 @@
 """Evaluations one at a time on every core, or several side by side on a share each (the driver's
 ``--eval-jobs``): episodes per minute of the machine, measured in one run.
 
-    MUJOCO_GL=egl python benchmarks/eval_jobs.py --policy-path RUN/checkpoints/003000/pretrained_model \
+    MUJOCO_GL=egl python -m benchmarks.eval_jobs --policy-path RUN/checkpoints/003000/pretrained_model \
         --task basketball [--episodes 6] [--jobs 2] [--output results/eval_jobs.json]
 
 Arm A runs ``lerobot-eval`` on ``--episodes`` episodes with torch's default threads; arm B runs
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> None:
         "date": dt.date.today().isoformat(),
         "hardware": f"{cores} cores, {platform.machine()}, CPU only",
         "command": " ".join(
-            ["python benchmarks/eval_jobs.py", *(argv if argv is not None else sys.argv[1:])]
+            ["python -m benchmarks.eval_jobs", *(argv if argv is not None else sys.argv[1:])]
         ),
         "task": a.task,
         "episodes_per_eval": a.episodes,

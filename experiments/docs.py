@@ -220,6 +220,21 @@ def test_times_table(data: dict[str, Any]) -> str:
     )
 
 
+def eval_jobs_table(data: dict[str, Any]) -> str:
+    """benchmarks/eval_jobs.py: one evaluation on every core against several side by side."""
+    side = next(k for k in data if k.endswith("_evals_side_by_side"))
+    jobs = side.split("_")[0]
+    one, many = data["one_eval_all_threads"], data[side]
+    return (
+        f"| `lerobot-eval`, {data['task']}, {data['episodes_per_eval']} episodes each | wall time | episodes per minute |\n"
+        "|---|---|---|\n"
+        f"| one evaluation, torch's default threads | {one['seconds']:.0f} s | {one['episodes_per_min']:.2f} |\n"
+        f"| {jobs} evaluations side by side, {many['threads_each']} thread(s) each | {many['seconds']:.0f} s "
+        f"| {many['episodes_per_min']:.2f} |\n"
+        f"\nRatio: {data['ratio']:.2f} x the episodes per minute ({data['hardware']}, {data['date']}).\n"
+    )
+
+
 def seeds_table(summary: dict[str, Any]) -> str:
     """Per task: GHCBC and the stronger baseline pooled over training seeds, the per-seed
     differences, and the history test (encoder z against z = 0 on the same test episodes)."""
@@ -321,7 +336,9 @@ def history_table(files: dict[str, Any]) -> str:
                     f"{hist['p_value']:.3f}",
                 )
             v = f"{val[step]:.0f}" if step in val else "–"
-            rows.append(f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |")
+            rows.append(
+                f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |"
+            )
     return "\n".join(rows) + "\n"
 
 
@@ -364,6 +381,7 @@ TABLES = {
         Table("train_throughput", "results/train_throughput.json", throughput_table),
         Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
         Table("test_times", "results/test_times.json", test_times_table),
+        Table("eval_jobs", "results/eval_jobs.json", eval_jobs_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
         Table("history", "results/history/*/*.json", history_table),
