@@ -304,12 +304,13 @@ def history_table(files: dict[str, Any]) -> str:
     latent's KL and what the decoder makes of it (latent_usage*.json), the checkpoint's validation
     success, and at the chosen step the paired test, encoder z against z = 0 (summary.json)."""
     rows = [
-        "| run | step | KL, nats (dims active of 32) | L1 to the demos, z = mu / z = 0 | chunk change z = mu vs 0 "
+        "| run | step | KL, nats (dims active of 32) | L1 to the demos, z = mu / z = 0 | chunk change against z = 0: z = mu (/ z sampled) "
         "| validation % (20 episodes) | test, encoder z / z = 0 % (n) | discordant (z only / zero only) | McNemar p |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     latent: dict[str, dict[int, dict[str, Any]]] = {}
     summaries: dict[str, dict[str, Any]] = {}
+    pairs: list[tuple[str, dict[str, Any]]] = []  # paired_*.json: experiments.diagnostics.paired_test
     for path, data in files.items():
         m = HISTORY_RUN.match(path)
         if not m:
@@ -319,6 +320,8 @@ def history_table(files: dict[str, Any]) -> str:
         elif m["file"].startswith("latent_usage"):
             for c in data["checkpoints"]:
                 latent.setdefault(m["run"], {})[c["step"]] = c
+        elif m["file"].startswith("paired_"):
+            pairs.append((m["run"], data))
     for run in sorted(set(latent) | set(summaries)):
         r = summaries.get(run, {})
         val = {p["step"]: p["pc_success"] for p in r.get("curve", [])}
@@ -328,6 +331,8 @@ def history_table(files: dict[str, Any]) -> str:
             kl = f"{c['kl_total']:.2f} ({c['active_dims']})" if c else "–"
             l1 = f"{c['l1_encoder_z']:.4f} / {c['l1_zero_z']:.4f}" if c and "l1_encoder_z" in c else "–"
             change = f"{c['action_change']:.4f}" if c and "action_change" in c else "–"
+            if c and "action_change_sampled" in c:
+                change += f" / {c['action_change_sampled']:.4f}"
             test = ("–", "–", "–")
             if hist and step == r.get("best_step"):
                 test = (
@@ -338,6 +343,16 @@ def history_table(files: dict[str, Any]) -> str:
             v = f"{val[step]:.0f}" if step in val else "–"
             rows.append(
                 f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |"
+            )
+    if pairs:
+        rows += ["", "| run | paired test (same test episodes) | success % | n | discordant | McNemar p |",
+                 "|---|---|---|---|---|---|"]  # fmt: skip
+        for run, d in sorted(pairs, key=lambda rd: (rd[0], rd[1]["a"]["label"], rd[1]["b"]["label"])):
+            a, b = d["a"], d["b"]
+            only = " / ".join(f"{k} {v}" for k, v in d["discordant"].items())
+            rows.append(
+                f"| {run} | {a['label']} vs {b['label']} | {a['pc_success']:.0f} / {b['pc_success']:.0f} "
+                f"| {d['n_episodes']} | {only} | {d['p_value']:.3f} |"
             )
     return "\n".join(rows) + "\n"
 

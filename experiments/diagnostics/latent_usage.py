@@ -11,7 +11,9 @@ history and the HCBC branch only adds noise (posterior collapse). Writes <run>/l
 Beside the KL, what the decoder makes of z on the same samples (normalised action units, real
 future steps only): the L1 error of the predicted chunk against the demos' with z = mu and with
 z = 0, and the mean change of the chunk between the two. Active dimensions with no change mean the
-decoder ignores the history.
+decoder ignores the history. The same two figures for z ~ N(mu, sigma), as the policy acts by
+default (``latent_sample_at_inference``): a change there with none at z = mu is sigma's noise, not
+the history.
 The behavioural check beside it: evaluate the checkpoint again with
 `--policy.latent_prior_at_inference=true` (z = 0) and compare the success rates.
 """
@@ -29,7 +31,8 @@ ACTIVE_NATS = 0.01
 
 
 def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict[str, Any]:
-    """{"kl_per_dim", "l1_encoder_z", "l1_zero_z", "action_change"} of one checkpoint."""
+    """{"kl_per_dim", "l1_encoder_z", "l1_zero_z", "action_change", "l1_sampled_z",
+    "action_change_sampled"} of one checkpoint (encoder z: z = mu; sampled: z ~ N(mu, sigma))."""
     from lerobot.datasets.factory import resolve_delta_timestamps
     from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
     from lerobot.policies.factory import make_pre_post_processors
@@ -55,6 +58,11 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
     with torch.no_grad():
         inputs = policy.build_training_inputs(batch)
         chunk_mu, (mu, log_sigma_x2) = policy.model(inputs)
+        # z ~ N(mu, sigma), as the policy acts by default: sigma's noise moves the chunk too, even
+        # where mu says nothing about the history.
+        config.latent_sample_at_inference = True
+        torch.manual_seed(seed)
+        chunk_sampled, _ = policy.model(inputs)
         config.latent_prior_at_inference = True
         chunk_zero, _ = policy.model(inputs)
     kl = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
@@ -69,6 +77,8 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
         "l1_encoder_z": mean_abs(chunk_mu - target),
         "l1_zero_z": mean_abs(chunk_zero - target),
         "action_change": mean_abs(chunk_mu - chunk_zero),
+        "l1_sampled_z": mean_abs(chunk_sampled - target),
+        "action_change_sampled": mean_abs(chunk_sampled - chunk_zero),
     }
 
 
@@ -82,7 +92,9 @@ def main(argv: list[str] | None = None) -> None:
     a = p.parse_args(argv)
     ckpts = sorted(d for d in (a.run / "checkpoints").glob("[0-9]*") if (d / "pretrained_model").is_dir())
     if not ckpts:
-        p.error(f"--run {a.run}: no checkpoints/<step>/pretrained_model inside; pass a lerobot-train output_dir")
+        p.error(
+            f"--run {a.run}: no checkpoints/<step>/pretrained_model inside; pass a lerobot-train output_dir"
+        )
     rows = []
     for ckpt in ckpts:
         usage = latent_usage(ckpt / "pretrained_model", a.root, a.samples, a.seed)
@@ -92,7 +104,8 @@ def main(argv: list[str] | None = None) -> None:
         print(
             f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims; "
             f"L1 {usage['l1_encoder_z']:.4f} with z, {usage['l1_zero_z']:.4f} with z = 0, "
-            f"change {usage['action_change']:.4f}"
+            f"change {usage['action_change']:.4f}; sampled z: L1 {usage['l1_sampled_z']:.4f}, "
+            f"change {usage['action_change_sampled']:.4f}"
         )
     out = a.output or a.run / "latent_usage.json"
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from experiments.diagnostics import action_lead, gripper_trace, latent_usage
+from experiments.diagnostics import action_lead, gripper_trace, latent_usage, paired_test
 from experiments.diagnostics import target_visibility as visibility
 
 from lerobot_ghcbc.constants import WRIST_CAMERA
@@ -139,6 +139,7 @@ def _checkpoint(run: Path, dataset, mu_bias: float) -> None:
     from lerobot.policies.factory import make_pre_post_processors
 
     from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
+
     torch.manual_seed(0)
     config = dataset_config(dataset)
     policy = GHCBCPolicy(config)
@@ -159,13 +160,45 @@ def test_latent_usage_reports_the_kl_and_what_z_changes_in_the_chunk(tmp_path: P
     run = tmp_path / "run"
     _checkpoint(run, dataset, mu_bias)
     out = tmp_path / "usage.json"
-    latent_usage.main(["--run", str(run), "--root", str(dataset.root), "--samples", "8", "--output", str(out)])
+    latent_usage.main(
+        ["--run", str(run), "--root", str(dataset.root), "--samples", "8", "--output", str(out)]
+    )
     (row,) = json.loads(out.read_text())["checkpoints"]
     assert row["step"] == 1 and len(row["kl_per_dim"]) == TINY["latent_dim"]
     if mu_bias == 0:  # the prior itself: nothing to read, nothing changes
         assert row["kl_total"] == 0 and row["active_dims"] == 0
         assert row["action_change"] == 0 and row["l1_encoder_z"] == row["l1_zero_z"]
+        assert row["action_change_sampled"] > 1e-3  # sigma = 1: the sampled z still moves the chunk
     else:  # KL(N(2, 1) || N(0, 1)) = 2 nats per dimension, and the decoder sees the difference
         assert row["kl_per_dim"] == pytest.approx([2.0] * len(row["kl_per_dim"]), abs=1e-3)
         assert row["active_dims"] == len(row["kl_per_dim"])
         assert row["action_change"] > 1e-3 and row["l1_encoder_z"] != row["l1_zero_z"]
+
+
+def _eval_info(path: Path, outcomes: list[str], first_seed: int = 200_000) -> None:
+    episodes = [{"seed": first_seed + i, "outcome": o} for i, o in enumerate(outcomes)]
+    path.mkdir(parents=True, exist_ok=True)
+    (path / "eval_info.json").write_text(json.dumps({"ghcbc_outcomes": {"episodes": episodes}}))
+
+
+def test_paired_test_counts_discordant_episodes_and_commits_its_records(tmp_path: Path) -> None:
+    run = tmp_path / "run"
+    _eval_info(run / "test_mean" / "007500", ["success", "success", "success", "no_grasp", "timeout"])
+    _eval_info(run / "test_prior" / "007500", ["success", "no_grasp", "no_grasp", "no_grasp", "success"])
+    results, out = tmp_path / "results", tmp_path / "results" / "paired.json"
+    paired_test.main([
+        "--a", f"z_mean={run / 'test_mean' / '007500'}", "--b", f"z_zero={run / 'test_prior' / '007500'}",
+        "--copy-to", str(results), "--output", str(out),
+    ])  # fmt: skip
+    report = json.loads(out.read_text())
+    assert (report["a"]["pc_success"], report["b"]["pc_success"], report["n_episodes"]) == (60.0, 40.0, 5)
+    assert report["discordant"] == {"z_mean_only": 2, "z_zero_only": 1}
+    assert report["p_value"] == 1.0  # 2 against 1 is no evidence
+    copied = results / "test_mean" / "basketball" / "ghcbc" / "007500.json"
+    assert json.loads(copied.read_text())["ghcbc_outcomes"]["episodes"][0]["seed"] == 200_000
+    with pytest.raises(SystemExit, match="expected LABEL=PATH"):
+        paired_test.main(["--a", str(run), "--b", "x=y", "--output", str(out)])
+    with pytest.raises(SystemExit, match="pass --copy-to"):
+        paired_test.main(
+            ["--a", f"m={run / 'test_mean' / '007500'}", "--b", f"z={copied}", "--output", str(out)]
+        )

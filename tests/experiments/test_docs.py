@@ -56,6 +56,7 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
         "l1_encoder_z": 0.05,
         "l1_zero_z": 0.06,
         "action_change": 0.002,
+        "action_change_sampled": 0.03,
     }
     summary = {
         "basketball": {
@@ -78,10 +79,20 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
         },
         f"{run}/latent_usage.json": {"checkpoints": [{"step": 600, **reading}]},
         f"{run}/summary.json": summary,
+        f"{run}/paired_z_mean_vs_zero.json": {
+            "a": {"label": "z_mean", "pc_success": 38.0},
+            "b": {"label": "z_zero", "pc_success": 31.0},
+            "n_episodes": 100,
+            "discordant": {"z_mean_only": 9, "z_zero_only": 2},
+            "p_value": 0.0654,
+        },
         "results/history/README.json": {},  # not a run's file: ignored
     }
     rows = docs.history_table(files).splitlines()[2:]
-    assert rows == [
+    assert rows[-1] == (
+        "| basketball_free1_beta10_steps600 | z_mean vs z_zero | 38 / 31 | 100 | z_mean_only 9 / z_zero_only 2 | 0.065 |"
+    )
+    assert rows[:-4] == [
         "| basketball_free1_beta10_steps600 | 300 | 0.00 (0) | – | – | 10 | – | – | – |",
-        "| basketball_free1_beta10_steps600 | 600 | 4.00 (30) | 0.0500 / 0.0600 | 0.0020 | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",
+        "| basketball_free1_beta10_steps600 | 600 | 4.00 (30) | 0.0500 / 0.0600 | 0.0020 / 0.0300 | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",
     ]
