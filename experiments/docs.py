@@ -345,13 +345,13 @@ def history_table(files: dict[str, Any]) -> str:
                 f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |"
             )
     if pairs:
-        rows += ["", "| run | paired test (same test episodes) | success % | n | discordant | McNemar p |",
-                 "|---|---|---|---|---|---|"]  # fmt: skip
+        rows += ["", "| run | paired test (same episodes) | seeds | success % | n | discordant | McNemar p |",
+                 "|---|---|---|---|---|---|---|"]  # fmt: skip
         for run, d in sorted(pairs, key=lambda rd: (rd[0], rd[1]["a"]["label"], rd[1]["b"]["label"])):
             a, b = d["a"], d["b"]
             only = " / ".join(f"{k} {v}" for k, v in d["discordant"].items())
             rows.append(
-                f"| {run} | {a['label']} vs {b['label']} | {a['pc_success']:.0f} / {b['pc_success']:.0f} "
+                f"| {run} | {a['label']} vs {b['label']} | {d.get('seeds', '–')} | {a['pc_success']:.0f} / {b['pc_success']:.0f} "
                 f"| {d['n_episodes']} | {only} | {d['p_value']:.3f} |"
             )
     return "\n".join(rows) + "\n"

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from experiments.reproduce.collect import copy_portable
 from experiments.reproduce.common import REPO, rel
-from experiments.reproduce.stats import paired
+from experiments.reproduce.stats import episode_successes, paired
 
 
 def eval_file(spec: str, copy_to: Path | None, task: str, policy: str) -> tuple[str, Path]:
@@ -61,8 +61,10 @@ def main(argv: list[str] | None = None) -> None:
     a = p.parse_args(argv)
     (la, fa), (lb, fb) = (eval_file(s, a.copy_to, a.task, a.policy) for s in (a.a, a.b))
     t = paired(fa, fb)
+    seeds = sorted(set(episode_successes(fa)) & set(episode_successes(fb)))
     report = {
         "date": dt.date.today().isoformat(),
+        "seeds": f"{seeds[0]}..{seeds[-1]}",
         "a": {"label": la, "eval_info": rel(fa), "pc_success": t.pc_a},
         "b": {"label": lb, "eval_info": rel(fb), "pc_success": t.pc_b},
         "n_episodes": t.n_episodes,

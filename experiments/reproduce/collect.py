@@ -199,7 +199,9 @@ def stage_collect(a: Args) -> None:
                 for c in sorted(confirmed.values(), key=lambda c: c.step)
             ]
             for c in confirmed.values():
-                copies.append((c.eval_info, a.results_dir / "eval_confirm" / task / pol / f"{c.step:06d}.json"))
+                copies.append(
+                    (c.eval_info, a.results_dir / "eval_confirm" / task / pol / f"{c.step:06d}.json")
+                )
         if entry["final_step"] != entry["train_steps"]:
             print(
                 f"[collect] {task}/{pol}: trained to step {entry['train_steps']} but the last evaluated "

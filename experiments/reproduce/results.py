@@ -638,7 +638,13 @@ def plot_headline(summary: dict[str, Any], out_dir: Path) -> Path:
                 continue
             pos = x + (i - 1) * width
             lo, hi = best["ci95"]
-            ax.bar(pos, best["pc_success"], width * 0.9, color=colours[name], label=LABELS[name] if x == 0 else None)
+            ax.bar(
+                pos,
+                best["pc_success"],
+                width * 0.9,
+                color=colours[name],
+                label=LABELS[name] if x == 0 else None,
+            )
             ax.errorbar(pos, best["pc_success"], yerr=[[best["pc_success"] - lo], [hi - best["pc_success"]]],
                         color="k", lw=1, capsize=3)  # fmt: skip
             if final:

@@ -37,7 +37,9 @@ def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
     return found
 
 
-def _record(seed: int, step: int | None, test: EvalPoint | None, prior: EvalPoint | None, hours: float | None):
+def _record(
+    seed: int, step: int | None, test: EvalPoint | None, prior: EvalPoint | None, hours: float | None
+):
     return {
         "seed": seed,
         "selected_step": step,

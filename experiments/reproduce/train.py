@@ -130,5 +130,3 @@ def stage_train(a: Args) -> None:
         if not a.dry_run:
             record_launch(a, out, cmd, fresh)
         run(cmd, a.dry_run, log=train_log(out))
-
-

@@ -112,7 +112,11 @@ VARIANTS: dict[str, dict] = {
             "P_recipe_400": {},
             "Q_recipe_400_lr3e-4": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4},
             "R_recipe_400_free_bits": {"kl_free_nats": 0.5},
-            "S_recipe_400_lr3e-4_free_bits": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4, "kl_free_nats": 0.5},
+            "S_recipe_400_lr3e-4_free_bits": {
+                "optimizer_lr": 3e-4,
+                "optimizer_lr_backbone": 3e-4,
+                "kl_free_nats": 0.5,
+            },
         }.items()
         for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
     },
@@ -201,7 +205,11 @@ def run_variant(name: str, spec: dict, device: str) -> None:
         start = time.time()
         with log.open("a") as f:
             subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
-        meta = {"wall_s": round(time.time() - start, 1), "load_before": load_before, "load_after": os.getloadavg()[0]}
+        meta = {
+            "wall_s": round(time.time() - start, 1),
+            "load_before": load_before,
+            "load_after": os.getloadavg()[0],
+        }
         (out / "sweep_meta.json").write_text(json.dumps(meta))
     space = spec.get("space", "ee_pose")
     for ckpt in sorted((out / "checkpoints").glob("[0-9]*")):
@@ -244,7 +252,9 @@ def time_alone(name: str, spec: dict, device: str, steps: int = 100) -> None:
     result = {"seconds_per_step": step_seconds(log), "steps": steps, "load_before": load,
               "date": dt.datetime.now().isoformat(timespec="seconds")}  # fmt: skip
     (RUNS / f"{name}.timing.json").write_text(json.dumps(result))
-    print(f"[sweep] {name}: {result['seconds_per_step']:.3f} s/step alone (load before {load:.2f})", flush=True)
+    print(
+        f"[sweep] {name}: {result['seconds_per_step']:.3f} s/step alone (load before {load:.2f})", flush=True
+    )
 
 
 def summarise(name: str, spec: dict) -> dict | None:
@@ -279,7 +289,9 @@ def summarise(name: str, spec: dict) -> dict | None:
         "train_flags": spec.get("train_flags", []),
         "steps": spec["steps"],
         "seconds_per_step": round(seconds, 4) if seconds else None,
-        "seconds_per_step_measured": "alone (short run, nothing else running)" if alone else "during the sweep (CPU shared)",
+        "seconds_per_step_measured": "alone (short run, nothing else running)"
+        if alone
+        else "during the sweep (CPU shared)",
         "load_average": [meta.get("load_before"), meta.get("load_after")],
         "curve": points,
         "cpu_minutes_to_80": reached[0]["cpu_minutes"] if reached else None,

@@ -192,6 +192,7 @@ def test_paired_test_counts_discordant_episodes_and_commits_its_records(tmp_path
     ])  # fmt: skip
     report = json.loads(out.read_text())
     assert (report["a"]["pc_success"], report["b"]["pc_success"], report["n_episodes"]) == (60.0, 40.0, 5)
+    assert report["seeds"] == "200000..200004"
     assert report["discordant"] == {"z_mean_only": 2, "z_zero_only": 1}
     assert report["p_value"] == 1.0  # 2 against 1 is no evidence
     copied = results / "test_mean" / "basketball" / "ghcbc" / "007500.json"

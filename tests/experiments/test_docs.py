@@ -83,6 +83,7 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
             "a": {"label": "z_mean", "pc_success": 38.0},
             "b": {"label": "z_zero", "pc_success": 31.0},
             "n_episodes": 100,
+            "seeds": "200000..200099",
             "discordant": {"z_mean_only": 9, "z_zero_only": 2},
             "p_value": 0.0654,
         },
@@ -90,7 +91,7 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
     }
     rows = docs.history_table(files).splitlines()[2:]
     assert rows[-1] == (
-        "| basketball_free1_beta10_steps600 | z_mean vs z_zero | 38 / 31 | 100 | z_mean_only 9 / z_zero_only 2 | 0.065 |"
+        "| basketball_free1_beta10_steps600 | z_mean vs z_zero | 200000..200099 | 38 / 31 | 100 | z_mean_only 9 / z_zero_only 2 | 0.065 |"
     )
     assert rows[:-4] == [
         "| basketball_free1_beta10_steps600 | 300 | 0.00 (0) | – | – | 10 | – | – | – |",

@@ -76,9 +76,13 @@ def test_selection_is_confirmed_on_more_episodes() -> None:
 
 def test_the_plateau_can_fail() -> None:
     chosen = _point(3000, 40, 50)  # 80 %, interval 67-89
-    flat = [_point(s, k, 20) for s, k in ((1000, 2), (2000, 15), (3000, 16), (4000, 16), (5000, 15), (6000, 16))]
+    flat = [
+        _point(s, k, 20) for s, k in ((1000, 2), (2000, 15), (3000, 16), (4000, 16), (5000, 15), (6000, 16))
+    ]
     assert stats.plateaued(flat, chosen)
-    rising = [_point(s, k, 20) for s, k in ((1000, 0), (2000, 2), (3000, 5), (4000, 8), (5000, 10), (6000, 19))]
+    rising = [
+        _point(s, k, 20) for s, k in ((1000, 0), (2000, 2), (3000, 5), (4000, 8), (5000, 10), (6000, 19))
+    ]
     assert not stats.plateaued(rising, chosen)  # still rising past the chosen one
     fell = [_point(s, k, 20) for s, k in ((1000, 0), (2000, 16), (3000, 16), (4000, 8), (5000, 6), (6000, 5))]
     assert not stats.plateaued(fell, chosen)
