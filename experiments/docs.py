@@ -318,8 +318,10 @@ def history_table(files: dict[str, Any]) -> str:
         if m["file"] == "summary":
             summaries[m["run"]] = next(iter(data.values()), {}).get("ghcbc") or {}
         elif m["file"].startswith("latent_usage"):
+            seed = re.search(r"_seed(\d+)$", m["file"])  # another training seed's run (history.sh SEEDS)
+            key = f"{m['run']} (seed {seed[1]})" if seed else m["run"]
             for c in data["checkpoints"]:
-                latent.setdefault(m["run"], {})[c["step"]] = c
+                latent.setdefault(key, {})[c["step"]] = c
         elif m["file"].startswith("paired_"):
             pairs.append((m["run"], data))
     for run in sorted(set(latent) | set(summaries)):

@@ -9,7 +9,8 @@
 #   TASK=basketball FREE_NATS=0.5 BETA=10 STEPS=7500 SAVE_FREQ=1500 CONFIRM=0 bash experiments/sweeps/history.sh
 # SAVE_FREQ (default STEPS / 10) sets the checkpoint and validation schedule; CONFIRM (default 50) the
 # episodes of the top-3 confirmation before the test (0: choose on the 20 validation episodes alone);
-# EVAL_JOBS (default 1) the evaluations run side by side (the driver's --eval-jobs).
+# EVAL_JOBS (default 1) the evaluations run side by side (the driver's --eval-jobs); SEEDS (default
+# 1000) the training seeds, each its own run (latent readings in latent_usage_seed<S>.json).
 # The run's directories carry the step count: the cosine schedule depends on it.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -20,18 +21,22 @@ STEPS="${STEPS:-15000}"
 SAVE_FREQ="${SAVE_FREQ:-$((STEPS / 10))}"
 CONFIRM="${CONFIRM:-50}"
 EVAL_JOBS="${EVAL_JOBS:-1}"
+SEEDS="${SEEDS:-1000}"  # training seeds, e.g. "1000 1001 1002": collect pools them in the paired test
 STAGES="${STAGES:-record train evaluate test collect latent}"
 TAG="history/${TASK}_free${FREE_NATS}_beta${BETA}_steps${STEPS}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
 RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --eval-jobs "$EVAL_JOBS"
-     --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
+     --train-seeds $SEEDS --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
      --policy-flag "kl_free_nats=$FREE_NATS" --policy-flag "kl_weight=$BETA")
 for stage in $STAGES; do
   case "$stage" in
     record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos
-    latent) "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/ghcbc" \
-              --root "data/${TASK}_ee_pose" --output "results/$TAG/latent_usage.json" ;;
+    latent) for seed in $SEEDS; do  # the driver names seed 1000's run ghcbc, another's ghcbc_seed<S>
+              name=ghcbc; [ "$seed" = 1000 ] || name="ghcbc_seed$seed"
+              "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/$name" \
+                --root "data/${TASK}_ee_pose" --output "results/$TAG/latent_usage${name#ghcbc}.json"
+            done ;;
     *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
   esac
 done

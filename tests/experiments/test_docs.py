@@ -79,6 +79,9 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
         },
         f"{run}/latent_usage.json": {"checkpoints": [{"step": 600, **reading}]},
         f"{run}/summary.json": summary,
+        f"{run}/latent_usage_seed1001.json": {
+            "checkpoints": [{"step": 600, "kl_total": 1.0, "active_dims": 3}]
+        },
         f"{run}/paired_z_mean_vs_zero.json": {
             "a": {"label": "z_mean", "pc_success": 38.0},
             "b": {"label": "z_zero", "pc_success": 31.0},
@@ -93,7 +96,10 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
     assert rows[-1] == (
         "| basketball_free1_beta10_steps600 | z_mean vs z_zero | 200000..200099 | 38 / 31 | 100 | z_mean_only 9 / z_zero_only 2 | 0.065 |"
     )
-    assert rows[:-4] == [
+    assert (
+        rows[2] == "| basketball_free1_beta10_steps600 (seed 1001) | 600 | 1.00 (3) | – | – | – | – | – | – |"
+    )
+    assert rows[:2] == [
         "| basketball_free1_beta10_steps600 | 300 | 0.00 (0) | – | – | 10 | – | – | – |",
         "| basketball_free1_beta10_steps600 | 600 | 4.00 (30) | 0.0500 / 0.0600 | 0.0020 / 0.0300 | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",
     ]
