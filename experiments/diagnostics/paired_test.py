@@ -23,6 +23,7 @@ from pathlib import Path
 
 from experiments.reproduce.collect import copy_portable
 from experiments.reproduce.common import REPO, rel
+from experiments.reproduce.results import write_atomic
 from experiments.reproduce.stats import episode_successes, paired
 
 
@@ -73,9 +74,7 @@ def main(argv: list[str] | None = None) -> None:
         "test": "exact McNemar (two-sided) on the episodes' seeds",
     }
     a.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.output.with_suffix(".partial")
-    tmp.write_text(json.dumps(report, indent=1) + "\n")
-    tmp.replace(a.output)
+    write_atomic(a.output, json.dumps(report, indent=1) + "\n")
     print(json.dumps(report, indent=1))
     print(f"wrote {a.output.resolve().relative_to(REPO, walk_up=True)}")
 
