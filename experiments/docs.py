@@ -299,6 +299,15 @@ def cameras_table(summaries: dict[str, Any]) -> str:
 HISTORY_RUN = re.compile(r"results/history/(?P<run>[^/]+)/(?P<file>[^/]+)\.json$")
 
 
+def paired_cells(hist: dict[str, Any]) -> tuple[str, str, str]:
+    """The history table's test columns: success with z and with z = 0, discordant episodes, p."""
+    return (
+        f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} ({hist['n_episodes']})",
+        f"{hist['discordant'][0]} / {hist['discordant'][1]}",
+        f"{hist['p_value']:.3f}",
+    )
+
+
 def history_table(files: dict[str, Any]) -> str:
     """Issue 33 item 2, one row per checkpoint of each history run (results/history/<run>/): the HC
     latent's KL and what the decoder makes of it (latent_usage*.json), the checkpoint's validation
@@ -310,13 +319,25 @@ def history_table(files: dict[str, Any]) -> str:
     ]
     latent: dict[str, dict[int, dict[str, Any]]] = {}
     summaries: dict[str, dict[str, Any]] = {}
+    pooled: dict[str, dict[str, Any]] = {}  # the paired test over every training seed of a run
     pairs: list[tuple[str, dict[str, Any]]] = []  # paired_*.json: experiments.diagnostics.paired_test
     for path, data in files.items():
         m = HISTORY_RUN.match(path)
         if not m:
             continue
         if m["file"] == "summary":
-            summaries[m["run"]] = next(iter(data.values()), {}).get("ghcbc") or {}
+            entry = next(iter(data.values()), {}).get("ghcbc") or {}
+            for rec in entry.get("per_seed", [])[1:]:  # other training seeds: their own curve and test
+                view = {"curve": rec.get("curve", []), "best_step": rec["selected_step"]}
+                summaries[f"{m['run']} (seed {rec['seed']})"] = {
+                    **view,
+                    "history_effect": rec.get("history_effect"),
+                }
+            effect = entry.get("history_effect") or {}
+            if effect.get("n_seeds", 1) > 1:  # the default seed's rows show its own test, one row all seeds'
+                pooled[f"{m['run']} ({effect['n_seeds']} seeds pooled)"] = effect
+                entry = {**entry, "history_effect": entry["per_seed"][0].get("history_effect")}
+            summaries[m["run"]] = entry
         elif m["file"].startswith("latent_usage"):
             seed = re.search(r"_seed(\d+)$", m["file"])  # another training seed's run (history.sh SEEDS)
             key = f"{m['run']} (seed {seed[1]})" if seed else m["run"]
@@ -324,7 +345,12 @@ def history_table(files: dict[str, Any]) -> str:
                 latent.setdefault(key, {})[c["step"]] = c
         elif m["file"].startswith("paired_"):
             pairs.append((m["run"], data))
-    for run in sorted(set(latent) | set(summaries)):
+    for run in sorted(set(latent) | set(summaries) | set(pooled)):
+        if run in pooled:
+            rows.append(
+                f"| {run} | each seed's | – | – | – | – | " + " | ".join(paired_cells(pooled[run])) + " |"
+            )
+            continue
         r = summaries.get(run, {})
         val = {p["step"]: p["pc_success"] for p in r.get("curve", [])}
         hist = r.get("history_effect") or {}
@@ -335,13 +361,7 @@ def history_table(files: dict[str, Any]) -> str:
             change = f"{c['action_change']:.4f}" if c and "action_change" in c else "–"
             if c and "action_change_sampled" in c:
                 change += f" / {c['action_change_sampled']:.4f}"
-            test = ("–", "–", "–")
-            if hist and step == r.get("best_step"):
-                test = (
-                    f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} ({hist['n_episodes']})",
-                    f"{hist['discordant'][0]} / {hist['discordant'][1]}",
-                    f"{hist['p_value']:.3f}",
-                )
+            test = paired_cells(hist) if hist and step == r.get("best_step") else ("–", "–", "–")
             v = f"{val[step]:.0f}" if step in val else "–"
             rows.append(
                 f"| {run} | {step} | {kl} | {l1} | {change} | {v} | {test[0]} | {test[1]} | {test[2]} |"

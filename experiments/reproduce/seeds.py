@@ -23,7 +23,7 @@ from experiments.reproduce.common import (
 )
 from experiments.reproduce.evaluate import evaluations, reported_steps
 from experiments.reproduce.results import BASELINES, EvalPoint, read_eval_info, train_hours
-from experiments.reproduce.stats import mcnemar_exact, paired, pooled, seed_difference
+from experiments.reproduce.stats import Paired, mcnemar_exact, paired, pooled, seed_difference
 
 
 def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
@@ -80,21 +80,36 @@ def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path
             copies.append((point.eval_info, dst))
             point = EvalPoint(point.step, point.n_episodes, point.n_success, Path(rel(dst)), point.seed)
         found[sub] = point
+    curve = []  # the validation curve the step was chosen on, as the default seed's entry has it
     for sub in ("eval", "eval_confirm"):
         for point in evaluations(run_dir / sub, 100_000).values():
             copies.append((point.eval_info, a.results_dir / sub / task / name / f"{point.step:06d}.json"))
-    return _record(seed, step, found["test"], found["test_prior"], train_hours([train_log(run_dir)])[0])
+            if sub == "eval":
+                curve.append(
+                    {
+                        "step": point.step,
+                        "pc_success": round(point.pc_success, 1),
+                        "n_episodes": point.n_episodes,
+                    }
+                )
+    record = _record(seed, step, found["test"], found["test_prior"], train_hours([train_log(run_dir)])[0])
+    return {**record, "curve": sorted(curve, key=lambda c: c["step"])}
 
 
 def history_effect(records: list[dict[str, Any]]) -> dict[str, Any] | None:
-    """Encoder z against z = 0 on the same test seeds, every training seed's episodes together."""
-    pairs = [
-        paired(REPO / r["test"]["eval_info"], REPO / r["test_zero_z"]["eval_info"], TEST_SEED)
-        for r in records
-        if r["test"] and r["test_zero_z"]
-    ]
-    if not pairs:
-        return None
+    """Encoder z against z = 0 on the same test seeds, every training seed's episodes together; each
+    record with both tests also gets its own seed's paired test (`history_effect`), in place."""
+    pairs = []
+    for r in records:
+        if r["test"] and r["test_zero_z"]:
+            pairs.append(
+                paired(REPO / r["test"]["eval_info"], REPO / r["test_zero_z"]["eval_info"], TEST_SEED)
+            )
+            r["history_effect"] = _effect(pairs[-1:])
+    return _effect(pairs) if pairs else None
+
+
+def _effect(pairs: list[Paired]) -> dict[str, Any]:
     n = sum(p.n_episodes for p in pairs)
     only_a, only_b = sum(p.only_a for p in pairs), sum(p.only_b for p in pairs)
     return {

@@ -10,7 +10,9 @@
 # SAVE_FREQ (default STEPS / 10) sets the checkpoint and validation schedule; CONFIRM (default 50) the
 # episodes of the top-3 confirmation before the test (0: choose on the 20 validation episodes alone);
 # EVAL_JOBS (default 1) the evaluations run side by side (the driver's --eval-jobs); SEEDS (default
-# 1000) the training seeds, each its own run (latent readings in latent_usage_seed<S>.json).
+# 1000) the training seeds, each its own run (latent readings in latent_usage_seed<S>.json); HISTORY
+# (default cached) the history's vision features: cached (the preset's) or exact (the trunk re-run on
+# every past frame, slower per step), which also names the run.
 # The run's directories carry the step count: the cosine schedule depends on it.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -21,14 +23,18 @@ STEPS="${STEPS:-15000}"
 SAVE_FREQ="${SAVE_FREQ:-$((STEPS / 10))}"
 CONFIRM="${CONFIRM:-50}"
 EVAL_JOBS="${EVAL_JOBS:-1}"
+HISTORY="${HISTORY:-cached}"
+case "$HISTORY" in cached|exact) ;; *) echo "history.sh: HISTORY=$HISTORY is not cached or exact; set HISTORY=cached or HISTORY=exact" >&2; exit 2 ;; esac
 SEEDS="${SEEDS:-1000}"  # training seeds, e.g. "1000 1001 1002": collect pools them in the paired test
 STAGES="${STAGES:-record train evaluate test collect latent}"
 TAG="history/${TASK}_free${FREE_NATS}_beta${BETA}_steps${STEPS}"
+[ "$HISTORY" = cached ] || TAG="${TAG}_$HISTORY"  # cached keeps the names of the runs before HISTORY
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
 RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --eval-jobs "$EVAL_JOBS"
      --train-seeds $SEEDS --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
      --policy-flag "kl_free_nats=$FREE_NATS" --policy-flag "kl_weight=$BETA")
+[ "$HISTORY" = cached ] || RUN+=(--policy-flag "history_vision_mode=$HISTORY")  # cached is the preset's
 for stage in $STAGES; do
   case "$stage" in
     record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos

@@ -5,6 +5,7 @@ renders to (run the command and commit), and pin the generator's block handling.
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import pytest
 from experiments.reproduce.results import headline_table, markdown_table
@@ -102,4 +103,41 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
     assert rows[:2] == [
         "| basketball_free1_beta10_steps600 | 300 | 0.00 (0) | – | – | 10 | – | – | – |",
         "| basketball_free1_beta10_steps600 | 600 | 4.00 (30) | 0.0500 / 0.0600 | 0.0020 / 0.0300 | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",
+    ]
+
+
+def test_history_table_shows_each_training_seeds_test_and_the_pooled_one() -> None:
+    run = "results/history/basketball_free1_beta10_steps600"
+
+    def effect(z: float, zero: float, n: int, only: list[int], p: float, seeds: int = 1) -> dict[str, Any]:
+        return {
+            "pc_encoder_z": z,
+            "pc_zero_z": zero,
+            "n_episodes": n,
+            "n_seeds": seeds,
+            "discordant": only,
+            "p_value": p,
+        }
+
+    default = {"seed": 1000, "selected_step": 600, "history_effect": effect(40.0, 31.0, 100, [12, 3], 0.035)}
+    other = {
+        "seed": 1001,
+        "selected_step": 300,
+        "curve": [{"step": 300, "pc_success": 25.0}, {"step": 600, "pc_success": 20.0}],
+        "history_effect": effect(30.0, 30.0, 100, [2, 2], 1.0),
+    }
+    entry = {
+        "curve": [{"step": 300, "pc_success": 10.0}, {"step": 600, "pc_success": 35.0}],
+        "best_step": 600,
+        "per_seed": [default, other],
+        "history_effect": effect(35.0, 30.5, 200, [14, 5], 0.064, seeds=2),
+    }
+    rows = docs.history_table({f"{run}/summary.json": {"basketball": {"ghcbc": entry}}}).splitlines()[2:]
+    name = "basketball_free1_beta10_steps600"
+    assert rows == [
+        f"| {name} | 300 | – | – | – | 10 | – | – | – |",
+        f"| {name} | 600 | – | – | – | 35 | 40 / 31 (100) | 12 / 3 | 0.035 |",  # seed 1000's own
+        f"| {name} (2 seeds pooled) | each seed's | – | – | – | – | 35 / 30 (200) | 14 / 5 | 0.064 |",
+        f"| {name} (seed 1001) | 300 | – | – | – | 25 | 30 / 30 (100) | 2 / 2 | 1.000 |",
+        f"| {name} (seed 1001) | 600 | – | – | – | 20 | – | – | – |",
     ]

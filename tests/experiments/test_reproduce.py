@@ -652,6 +652,9 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
     assert g["pooled_test"] == {"pc_success": 85.0, "ci95": [79.4, 89.3], "n_episodes": 200, "n_seeds": 2}
     # z = 0 loses 50 episodes the encoder's z wins on seed 1000 and none on seed 1001
     assert g["history_effect"]["discordant"] == [50, 0] and g["history_effect"]["p_value"] < 1e-6
+    # and each seed its own paired test, beside the validation curve its step was chosen on
+    assert [r["history_effect"]["discordant"] for r in g["per_seed"]] == [[50, 0], [0, 0]]
+    assert [(c["step"], c["pc_success"]) for c in g["per_seed"][1]["curve"]] == [(500, 80.0), (1000, 50.0)]
     assert act["pooled_test"]["pc_success"] == 62.5  # (55 + 70) / 2: stronger than row 1's 50
     comparison = g["comparison"]
     assert comparison["stronger_baseline"] == "act" and comparison["pooled_difference"] == 22.5
