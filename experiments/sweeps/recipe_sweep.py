@@ -120,6 +120,19 @@ VARIANTS: dict[str, dict] = {
         }.items()
         for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
     },
+    # Batch 16 learnt less per CPU-minute than 8 (E against M): does 4 learn more? The same samples
+    # as 400 steps of batch 8 (P), in twice the steps, on the same two training seeds.
+    **{
+        f"T_recipe_800_batch4{suffix}": {
+            "policy": "ghcbc",
+            "steps": 800,
+            "batch_size": 4,
+            "overrides": RECIPE,
+            **seed,
+        }
+        | ({"timed_as": "T_recipe_800_batch4"} if suffix else {})
+        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
+    },
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
