@@ -263,7 +263,7 @@ def stage_collect(a: Args) -> None:
         copy_portable(src, dst)
     # Other training seeds, pooled tests, the history effect and the comparison: read from the
     # copies just written (and carried-over entries' files); other seeds' files are copied too.
-    copies += attach_seeds(a, summary, copy_portable)
+    copies += attach_seeds(a, summary, copy_portable, previous)
     make_portable(a.results_dir / "blind_floor.json")
     # Copies that back no number in summary.json (a forgotten entry, a checkpoint no longer
     # reported) are removed, so results/ stays one consistent snapshot (git keeps the history).

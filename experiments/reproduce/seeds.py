@@ -25,6 +25,8 @@ from experiments.reproduce.evaluate import evaluations, reported_steps
 from experiments.reproduce.results import BASELINES, EvalPoint, read_eval_info, train_hours
 from experiments.reproduce.stats import Paired, mcnemar_exact, paired, pooled, seed_difference
 
+SEED_DIRS = ("eval", "eval_confirm", "test", "test_prior")  # where a seed's eval files are committed
+
 
 def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
     """(seed, run dir) of the runs of `pol` on `task` with a training seed other than the default."""
@@ -128,21 +130,34 @@ def _tested(records: list[dict[str, Any]]) -> list[EvalPoint]:
 
 
 def attach_seeds(
-    a: Args, summary: dict[str, dict[str, Any]], copy: Callable[[Path, Path], None]
+    a: Args,
+    summary: dict[str, dict[str, Any]],
+    copy: Callable[[Path, Path], None],
+    previous: dict[str, dict[str, Any]] | None = None,
 ) -> list[tuple[Path, Path]]:
     """Add per_seed, pooled_test and, to GHCBC's entries, history_effect and comparison, in place;
-    copies the other seeds' eval files into results/ with `copy` and returns them."""
+    copies the other seeds' eval files into results/ with `copy` and returns them. A seed whose run
+    is gone keeps its record from `previous` (the summary collect read), and its committed files."""
     copies: list[tuple[Path, Path]] = []
     for task, entries in summary.items():
         for pol, entry in entries.items():
             records = [default_seed_record(entry)]
-            for seed, run_dir in other_seed_runs(a, task, pol):
+            found = other_seed_runs(a, task, pol)
+            for seed, run_dir in found:
                 new: list[tuple[Path, Path]] = []
                 records.append(seed_record(a, seed, run_dir, new, run_dir.name, task))
                 for src, dst in new:
                     copy(src, dst)
                 copies += new
-            entry["per_seed"] = records
+            for old in ((previous or {}).get(task, {}).get(pol) or {}).get("per_seed", [])[1:]:
+                if old["seed"] not in {seed for seed, _ in found}:
+                    print(
+                        f"[collect] {task}/{pol}: training seed {old['seed']}'s run is gone; keeping its record"
+                    )
+                    records.append({**old, "carried_over": True})
+                    kept = (a.results_dir / sub / task / f"{pol}_seed{old['seed']}" for sub in SEED_DIRS)
+                    copies += [(f, f) for d in kept if d.is_dir() for f in sorted(d.glob("*.json"))]
+            entry["per_seed"] = records[:1] + sorted(records[1:], key=lambda r: r["seed"])
             tested = _tested(records)
             entry["pooled_test"] = {**pooled(tested), "n_seeds": len(tested)} if tested else None
             if pol == "ghcbc":

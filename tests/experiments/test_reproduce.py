@@ -663,6 +663,14 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
     # the other seed's eval files are committed beside the default seed's
     for sub in ("eval", "test", "test_prior"):
         assert (results / sub / "sort" / "ghcbc_seed1001").is_dir(), sub
+    # a seed's run gone (outputs/ lost with the machine): its record and its committed files stay
+    shutil.rmtree(runs / "sort" / "ghcbc_seed1001")
+    cli.main(["collect", "--tasks", "sort", "--confirm-episodes", "0", *FAST, *paths])
+    again = json.loads((results / "summary.json").read_text())["sort"]["ghcbc"]
+    assert [r["seed"] for r in again["per_seed"]] == [1000, 1001] and again["per_seed"][1]["carried_over"]
+    assert again["pooled_test"] == g["pooled_test"] and again["history_effect"] == g["history_effect"]
+    for sub in ("eval", "test", "test_prior"):
+        assert any((results / sub / "sort" / "ghcbc_seed1001").glob("*.json")), sub
 
 
 def test_cameras_are_recorded_rendered_at_evaluation_and_kept_apart(
