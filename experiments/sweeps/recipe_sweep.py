@@ -133,6 +133,19 @@ VARIANTS: dict[str, dict] = {
         | ({"timed_as": "T_recipe_800_batch4"} if suffix else {})
         for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
     },
+    # Measured alone (2026-12-19): batch 4 costs 0.89 x batch 8's time per step, so a step's cost is
+    # mostly fixed and a larger batch may learn more per CPU-minute: batch 16 for 300 steps.
+    **{
+        f"U_recipe_300_batch16{suffix}": {
+            "policy": "ghcbc",
+            "steps": 300,
+            "batch_size": 16,
+            "overrides": RECIPE,
+            **seed,
+        }
+        | ({"timed_as": "U_recipe_300_batch16"} if suffix else {})
+        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
+    },
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
@@ -258,6 +271,7 @@ def time_alone(name: str, spec: dict, device: str, steps: int = 100) -> None:
     cmd = [c for c in train_command(name, timed, device) if not c.startswith(("--output_dir", "--save_freq"))]
     cmd += [f"--output_dir={out}", f"--save_freq={10 * steps}", "--log_freq=25"]
     log = RUNS / f"{name}.timing.log"
+    RUNS.mkdir(parents=True, exist_ok=True)  # a fresh machine has no outputs/ yet
     load = os.getloadavg()[0]
     with log.open("w") as f:
         subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
@@ -318,7 +332,13 @@ def collect() -> Path:
     """results/recipe.json from the runs on disk; a variant whose run is gone (another machine, an
     earlier session) keeps its committed entry. Each run's eval files are copied to results/recipe/."""
     path = REPO / "results" / "recipe.json"
-    committed = {e["name"]: e for e in json.loads(path.read_text())["variants"]} if path.exists() else {}
+    previous = json.loads(path.read_text()) if path.exists() else {}
+    committed = {e["name"]: e for e in previous.get("variants", [])}
+    # Every speed measured alone (`--time`), trained or not: side-by-side ratios need all of them.
+    timings = previous.get("timings", {}) | {
+        t.name.removesuffix(".timing.json"): json.loads(t.read_text())
+        for t in sorted(RUNS.glob("*.timing.json"))
+    }
     entries = []
     for name, spec in VARIANTS.items():
         if entry := summarise(name, spec):
@@ -335,6 +355,7 @@ def collect() -> Path:
         "budget_minutes": BUDGET_MIN,
         "target_pc": TARGET,
         "variants": entries,
+        "timings": timings,
     }
     write_atomic(path, json.dumps(result, indent=2) + "\n")
     write_atomic(REPO / "results" / "recipe.md", markdown(entries))
