@@ -50,6 +50,14 @@ N_CHECKPOINTS = 4
 SWEEP_BASE: dict[str, object] = {**PRESETS["cpu_small_cnn"], "scheduler": "constant"}
 # Variant M on that base, which became the `cpu` recipe; C, D, E, K and N vary one thing from it.
 RECIPE: dict[str, object] = {"vision_backbone": "resnet18", "scheduler": "cosine"}
+
+
+def two_seeds(name: str, spec: dict) -> dict[str, dict]:
+    """A variant on training seeds 1000 and 1001 (one seed's curve says little at 20 episodes); the
+    second is timed as the first, since a training seed changes nothing per step."""
+    return {name: spec, f"{name}_seed1001": {**spec, "seed": 1001, "timed_as": name}}
+
+
 VARIANTS: dict[str, dict] = {
     "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
     "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
@@ -106,8 +114,7 @@ VARIANTS: dict[str, dict] = {
     # the recipe at 400 steps (cosine over the run) and the levers that may learn faster per step,
     # each on two training seeds (one seed's curve says little at 20 episodes).
     **{
-        f"{name}{suffix}": {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, **extra}, **seed}
-        | ({"timed_as": name} if suffix else {})  # a training seed changes nothing per step
+        key: spec
         for name, extra in {
             "P_recipe_400": {},
             "Q_recipe_400_lr3e-4": {"optimizer_lr": 3e-4, "optimizer_lr_backbone": 3e-4},
@@ -118,34 +125,20 @@ VARIANTS: dict[str, dict] = {
                 "kl_free_nats": 0.5,
             },
         }.items()
-        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
+        for key, spec in two_seeds(
+            name, {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, **extra}}
+        ).items()
     },
     # Batch 16 learnt less per CPU-minute than 8 (E against M): does 4 learn more? The same samples
     # as 400 steps of batch 8 (P), in twice the steps, on the same two training seeds.
-    **{
-        f"T_recipe_800_batch4{suffix}": {
-            "policy": "ghcbc",
-            "steps": 800,
-            "batch_size": 4,
-            "overrides": RECIPE,
-            **seed,
-        }
-        | ({"timed_as": "T_recipe_800_batch4"} if suffix else {})
-        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
-    },
-    # Measured alone (2026-12-19): batch 4 costs 0.89 x batch 8's time per step, so a step's cost is
-    # mostly fixed and a larger batch may learn more per CPU-minute: batch 16 for 300 steps.
-    **{
-        f"U_recipe_300_batch16{suffix}": {
-            "policy": "ghcbc",
-            "steps": 300,
-            "batch_size": 16,
-            "overrides": RECIPE,
-            **seed,
-        }
-        | ({"timed_as": "U_recipe_300_batch16"} if suffix else {})
-        for suffix, seed in (("", {}), ("_seed1001", {"seed": 1001}))
-    },
+    **two_seeds(
+        "T_recipe_800_batch4", {"policy": "ghcbc", "steps": 800, "batch_size": 4, "overrides": RECIPE}
+    ),
+    # Timed alone (2026-12-19, results/recipe.json `timings`): batch 4 at 0.69 x batch 8's time per
+    # step, so a step's cost is partly fixed and a larger batch may learn more per CPU-minute.
+    **two_seeds(
+        "U_recipe_300_batch16", {"policy": "ghcbc", "steps": 300, "batch_size": 16, "overrides": RECIPE}
+    ),
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
