@@ -164,8 +164,9 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "--forget",
         nargs="+",
         default=[],
-        metavar="TASK/POLICY",
-        help="collect: drop these entries of summary.json whose runs are gone (e.g. sort/act)",
+        metavar="TASK/POLICY[/SEED]",
+        help="collect: drop these entries of summary.json whose runs are gone (e.g. sort/act), or one "
+        "training seed's record of an entry (e.g. sort/ghcbc/1001)",
     )
     p.add_argument("--dry-run", action="store_true")
     ns = p.parse_args(argv)
@@ -191,10 +192,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
             f"--train-seeds {ns.train_seeds}: expected distinct seeds >= 0, e.g. --train-seeds 1000 1001 1002"
         )
     for item in ns.forget:
-        task, _, pol = item.partition("/")
-        if task not in TASKS or pol not in POLICIES:
+        parts = item.split("/")
+        task, pol, seed = parts[0], parts[1] if len(parts) > 1 else "", parts[2:]
+        if task not in TASKS or pol not in POLICIES or len(seed) > 1 or (seed and not seed[0].isdigit()):
             p.error(
-                f"--forget {item}: expected TASK/POLICY, TASK in {list(TASKS)}, POLICY in {list(POLICIES)}"
+                f"--forget {item}: expected TASK/POLICY or TASK/POLICY/SEED, TASK in {list(TASKS)}, "
+                f"POLICY in {list(POLICIES)}, SEED a training seed (e.g. sort/ghcbc/1001)"
             )
     for option, kvs, example in (
         ("--policy-flag", ns.policy_flag, "backbone_norm=frozen_batch_norm"),

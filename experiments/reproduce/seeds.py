@@ -149,14 +149,12 @@ def attach_seeds(
                 for src, dst in new:
                     copy(src, dst)
                 copies += new
-            for old in ((previous or {}).get(task, {}).get(pol) or {}).get("per_seed", [])[1:]:
-                if old["seed"] not in {seed for seed, _ in found}:
-                    print(
-                        f"[collect] {task}/{pol}: training seed {old['seed']}'s run is gone; keeping its record"
-                    )
+            before = (previous or {}).get(task, {}).get(pol) or {}
+            gone = [r for r in before.get("per_seed", [])[1:] if r["seed"] not in {s for s, _ in found}]
+            for old in gone:
+                if kept := carried_seed(a, task, pol, old, before, entry):
                     records.append({**old, "carried_over": True})
-                    kept = (a.results_dir / sub / task / f"{pol}_seed{old['seed']}" for sub in SEED_DIRS)
-                    copies += [(f, f) for d in kept if d.is_dir() for f in sorted(d.glob("*.json"))]
+                    copies += kept
             entry["per_seed"] = records[:1] + sorted(records[1:], key=lambda r: r["seed"])
             tested = _tested(records)
             entry["pooled_test"] = {**pooled(tested), "n_seeds": len(tested)} if tested else None
@@ -167,18 +165,44 @@ def attach_seeds(
     return copies
 
 
+def carried_seed(
+    a: Args, task: str, pol: str, old: dict[str, Any], before: dict[str, Any], entry: dict[str, Any]
+) -> list[tuple[Path, Path]]:
+    """The committed eval files of a training seed whose run is gone, to keep its record `old`; none
+    (and a line saying why) when it is forgotten, its files are missing, or the default seed's run
+    was trained anew another way, so that the record would pool two different trainings."""
+    why = f"[collect] {task}/{pol}: training seed {old['seed']}'s run is gone;"
+    if f"{task}/{pol}/{old['seed']}" in a.forget:
+        print(f"{why} dropping its record (--forget)")
+        return []
+    if before.get("command") != entry.get("command"):
+        print(
+            f"{why} dropping its record: seed {DEFAULT_TRAIN_SEED}'s training command changed since it "
+            "was pooled with it (retrain it, or collect into another --results-dir)"
+        )
+        return []
+    tests = [old[k]["eval_info"] for k in ("test", "test_zero_z") if old.get(k)]
+    if missing := [f for f in tests if not (REPO / f).exists()]:
+        print(f"{why} dropping its record: its committed test files are missing: {missing}")
+        return []
+    print(f"{why} keeping its record")
+    kept = (a.results_dir / sub / task / f"{pol}_seed{old['seed']}" for sub in SEED_DIRS)
+    return [(f, f) for d in kept if d.is_dir() for f in sorted(d.glob("*.json"))]
+
+
 def compare(entries: dict[str, Any]) -> dict[str, Any] | None:
-    """GHCBC against the baseline with the higher pooled test success, seed by seed (in seed order)."""
+    """GHCBC against the baseline with the higher pooled test success, seed by seed: each training
+    seed tested for both, paired by seed number."""
     ghcbc = entries.get("ghcbc")
     baselines = {b: entries[b] for b in BASELINES if b in entries and entries[b].get("pooled_test")}
     if not ghcbc or not ghcbc.get("pooled_test") or not baselines:
         return None
     stronger = max(baselines, key=lambda b: baselines[b]["pooled_test"]["pc_success"])
-    mine = [r["test"]["pc_success"] for r in ghcbc["per_seed"] if r["test"]]
-    theirs = [r["test"]["pc_success"] for r in baselines[stronger]["per_seed"] if r["test"]]
-    n = min(len(mine), len(theirs))
+    mine = {r["seed"]: r["test"]["pc_success"] for r in ghcbc["per_seed"] if r["test"]}
+    theirs = {r["seed"]: r["test"]["pc_success"] for r in baselines[stronger]["per_seed"] if r["test"]}
+    both = sorted(set(mine) & set(theirs))
     return {
         "stronger_baseline": stronger,
         "pooled_difference": round(ghcbc["pooled_test"]["pc_success"] - baselines[stronger]["pooled_test"]["pc_success"], 1),
-        "per_seed_difference": seed_difference([m - t for m, t in zip(mine[:n], theirs[:n], strict=True)]),
+        "per_seed_difference": seed_difference([mine[s] - theirs[s] for s in both]) if both else None,
     }  # fmt: skip

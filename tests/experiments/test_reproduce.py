@@ -673,6 +673,39 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
         assert any((results / sub / "sort" / "ghcbc_seed1001").glob("*.json")), sub
 
 
+def test_collect_drops_a_gone_seed_only_when_forgotten_or_pooled_with_another_training(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    runs, _, results, paths = _dirs(tmp_path)
+    collect = ["collect", "--tasks", "sort", "--confirm-episodes", "0", *FAST, *paths]
+    _fake_run(runs, "sort", "ghcbc", {500: 12, 1000: 15}, 1000, {1000: 90}, {1000: 40})
+    _fake_run(runs, "sort", "ghcbc_seed1001", {500: 16, 1000: 10}, 1000, {500: 80}, {500: 80})
+    _fake_run(runs, "sort", "ghcbc_seed1002", {500: 3, 1000: 14}, 1000, {1000: 60}, {1000: 60})
+    # the baseline tested on seeds 1000 and 1002 only: the comparison pairs by seed number
+    _fake_run(runs, "sort", "act", {500: 2, 1000: 12}, 1000, {1000: 55})
+    _fake_run(runs, "sort", "act_seed1002", {500: 9, 1000: 3}, 500, {500: 70})
+    cli.main(collect)
+    g = json.loads((results / "summary.json").read_text())["sort"]["ghcbc"]
+    assert g["comparison"]["per_seed_difference"]["per_seed"] == [35.0, -10.0]  # 90 - 55, 60 - 70
+    shutil.rmtree(runs / "sort" / "ghcbc_seed1001")
+    shutil.rmtree(runs / "sort" / "ghcbc_seed1002")
+    cli.main([*collect, "--forget", "sort/ghcbc/1002"])
+    g = json.loads((results / "summary.json").read_text())["sort"]["ghcbc"]
+    assert [r["seed"] for r in g["per_seed"]] == [1000, 1001]
+    assert not any((results / "test" / "sort" / "ghcbc_seed1002").glob("*.json"))
+    assert "seed 1002's run is gone; dropping its record (--forget)" in capsys.readouterr().out
+    # seed 1000 trained anew for another length: seed 1001's record belongs to the old training
+    shutil.rmtree(runs / "sort" / "ghcbc")
+    _fake_run(runs, "sort", "ghcbc", {1000: 12, 2000: 15}, 2000, {2000: 70}, {2000: 70})
+    cli.main(collect)
+    g = json.loads((results / "summary.json").read_text())["sort"]["ghcbc"]
+    assert [r["seed"] for r in g["per_seed"]] == [1000] and g["pooled_test"]["pc_success"] == 70.0
+    assert "seed 1000's training command changed" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        cli.main([*collect, "--forget", "sort/ghcbc/seed1001"])
+    assert "expected TASK/POLICY or TASK/POLICY/SEED" in capsys.readouterr().err
+
+
 def test_cameras_are_recorded_rendered_at_evaluation_and_kept_apart(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
