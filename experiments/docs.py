@@ -249,8 +249,12 @@ def seeds_table(summary: dict[str, Any]) -> str:
             continue
         base = entries[comp["stronger_baseline"]]["pooled_test"]
         diff = comp["per_seed_difference"]
-        ci = f", {diff['ci95'][0]:+.1f} to {diff['ci95'][1]:+.1f}" if "ci95" in diff else ""
-        per_seed = " / ".join(f"{d:+.1f}" for d in diff["per_seed"])
+        ci = f", {diff['ci95'][0]:+.1f} to {diff['ci95'][1]:+.1f}" if diff and "ci95" in diff else ""
+        per_seed = (
+            " / ".join(f"{d:+.1f}" for d in diff["per_seed"]) + f" (mean {diff['mean']:+.1f}{ci})"
+            if diff
+            else "no training seed tested for both"
+        )
         history = ("–", "–", "–") if not hist else (
             f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} %", f"{hist['discordant'][0]} / {hist['discordant'][1]}",
             f"{hist['p_value']:.2f}",
@@ -259,7 +263,7 @@ def seeds_table(summary: dict[str, Any]) -> str:
             f"| {task} | {pooled['n_seeds']} | {pooled['pc_success']:.0f} % ({pooled['ci95'][0]:.0f}–"
             f"{pooled['ci95'][1]:.0f}), n = {pooled['n_episodes']} | {comp['stronger_baseline']} "
             f"{base['pc_success']:.0f} % ({base['ci95'][0]:.0f}–{base['ci95'][1]:.0f}) | {per_seed} "
-            f"(mean {diff['mean']:+.1f}{ci}) | {history[0]} | {history[1]} | {history[2]} |"
+            f"| {history[0]} | {history[1]} | {history[2]} |"
         )
     return "\n".join(rows) + "\n"
 
@@ -334,8 +338,9 @@ def history_table(files: dict[str, Any]) -> str:
                     "history_effect": rec.get("history_effect"),
                 }
             effect = entry.get("history_effect") or {}
-            if effect.get("n_seeds", 1) > 1:  # the default seed's rows show its own test, one row all seeds'
+            if effect.get("n_seeds", 1) > 1:  # one row for all seeds' episodes together
                 pooled[f"{m['run']} ({effect['n_seeds']} seeds pooled)"] = effect
+            if entry.get("per_seed"):  # the default seed's rows show its own test, never another seed's
                 entry = {**entry, "history_effect": entry["per_seed"][0].get("history_effect")}
             summaries[m["run"]] = entry
         elif m["file"].startswith("latent_usage"):

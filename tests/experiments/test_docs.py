@@ -141,3 +141,35 @@ def test_history_table_shows_each_training_seeds_test_and_the_pooled_one() -> No
         f"| {name} (seed 1001) | 300 | – | – | – | 25 | 30 / 30 (100) | 2 / 2 | 1.000 |",
         f"| {name} (seed 1001) | 600 | – | – | – | 20 | – | – | – |",
     ]
+
+
+def test_history_table_never_shows_another_seeds_test_on_the_default_seeds_rows() -> None:
+    """Only seed 1001 has both tests, so the run's pooled effect is seed 1001's alone (n_seeds 1):
+    the default seed's chosen step must show no test rather than seed 1001's."""
+    run = "results/history/basketball_free1_beta10_steps600"
+    effect = {
+        "pc_encoder_z": 30.0,
+        "pc_zero_z": 20.0,
+        "n_episodes": 100,
+        "n_seeds": 1,
+        "discordant": [12, 2],
+        "p_value": 0.013,
+    }
+    other = {
+        "seed": 1001,
+        "selected_step": 600,
+        "curve": [{"step": 600, "pc_success": 25.0}],
+        "history_effect": effect,
+    }
+    entry = {
+        "curve": [{"step": 600, "pc_success": 35.0}],
+        "best_step": 600,
+        "per_seed": [{"seed": 1000, "selected_step": 600}, other],
+        "history_effect": effect,
+    }
+    rows = docs.history_table({f"{run}/summary.json": {"basketball": {"ghcbc": entry}}}).splitlines()[2:]
+    name = "basketball_free1_beta10_steps600"
+    assert rows == [
+        f"| {name} | 600 | – | – | – | 35 | – | – | – |",
+        f"| {name} (seed 1001) | 600 | – | – | – | 25 | 30 / 20 (100) | 12 / 2 | 0.013 |",
+    ]
