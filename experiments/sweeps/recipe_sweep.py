@@ -270,14 +270,24 @@ def time_alone(name: str, spec: dict, device: str, steps: int = 100) -> None:
         subprocess.run(cmd, check=True, env=env(), stdout=f, stderr=subprocess.STDOUT)
     shutil.rmtree(out, ignore_errors=True)
     result = {"seconds_per_step": step_seconds(log), "steps": steps, "load_before": load,
-              "date": dt.datetime.now().isoformat(timespec="seconds")}  # fmt: skip
+              "date": dt.datetime.now().isoformat(timespec="seconds"), "hardware": hardware()}  # fmt: skip
     (RUNS / f"{name}.timing.json").write_text(json.dumps(result))
     print(
         f"[sweep] {name}: {result['seconds_per_step']:.3f} s/step alone (load before {load:.2f})", flush=True
     )
 
 
-def summarise(name: str, spec: dict) -> dict | None:
+def hardware() -> str:
+    """The CPU a timing ran on: instances of one kind differ 2-3x, so a speed names its machine."""
+    cpuinfo = Path("/proc/cpuinfo")
+    models = [line.split(":", 1)[1].strip() for line in cpuinfo.read_text().splitlines()
+              if line.startswith("model name")] if cpuinfo.exists() else []  # fmt: skip
+    return f"{os.cpu_count()} CPU cores" + (f", {models[0]}" if models else "") + ", no GPU"
+
+
+def summarise(name: str, spec: dict, timings: dict[str, dict] | None = None) -> dict | None:
+    """A variant's entry from its run on disk; its speed is the one measured alone, from this
+    machine's timing file or else `timings` (results/recipe.json's), else its own shared one."""
     out = RUNS / name
     points = []
     for info in sorted((out / "eval").glob("[0-9]*/eval_info.json")):
@@ -288,8 +298,9 @@ def summarise(name: str, spec: dict) -> dict | None:
                        "ci95": list(wilson_interval(k, n))})  # fmt: skip
     if not points:
         return None
-    timing = RUNS / f"{spec.get('timed_as', name)}.timing.json"
-    alone = json.loads(timing.read_text()) if timing.exists() else None
+    timed = spec.get("timed_as", name)
+    timing = RUNS / f"{timed}.timing.json"
+    alone = json.loads(timing.read_text()) if timing.exists() else (timings or {}).get(timed)
     # CPU-minutes from the speed measured alone when there is one, else the run's own (shared) speed.
     seconds = alone["seconds_per_step"] if alone else step_seconds(RUNS / f"{name}.train.log")
     meta = json.loads((out / "sweep_meta.json").read_text()) if (out / "sweep_meta.json").exists() else {}
@@ -328,13 +339,20 @@ def collect() -> Path:
     previous = json.loads(path.read_text()) if path.exists() else {}
     committed = {e["name"]: e for e in previous.get("variants", [])}
     # Every speed measured alone (`--time`), trained or not: side-by-side ratios need all of them.
-    timings = previous.get("timings", {}) | {
-        t.name.removesuffix(".timing.json"): json.loads(t.read_text())
-        for t in sorted(RUNS.glob("*.timing.json"))
-    }
+    # `timings` holds each variant's latest; an earlier one it replaces moves to `timings_superseded`.
+    timings = dict(previous.get("timings", {}))
+    superseded = list(previous.get("timings_superseded", []))
+    for t in sorted(RUNS.glob("*.timing.json")):
+        name, new = t.name.removesuffix(".timing.json"), json.loads(t.read_text())
+        old = timings.get(name)
+        if old == new or (old and old.get("date", "") > new.get("date", "")):
+            continue  # already kept, or older than the committed one (made on another machine)
+        if old:
+            superseded.append({"name": name, **old})
+        timings[name] = new
     entries = []
     for name, spec in VARIANTS.items():
-        if entry := summarise(name, spec):
+        if entry := summarise(name, spec, timings):
             entries.append(entry)
             for info in sorted((RUNS / name / "eval").glob("[0-9]*/eval_info.json")):
                 copy_portable(info, REPO / "results" / "recipe" / name / f"{info.parent.name}.json")
@@ -349,6 +367,7 @@ def collect() -> Path:
         "target_pc": TARGET,
         "variants": entries,
         "timings": timings,
+        "timings_superseded": superseded,
     }
     write_atomic(path, json.dumps(result, indent=2) + "\n")
     write_atomic(REPO / "results" / "recipe.md", markdown(entries))
@@ -390,11 +409,10 @@ def main(argv: list[str] | None = None) -> None:
 
     device = a.device or best_device()
     if a.time:
-        for name in a.only or list(VARIANTS):
-            if base := VARIANTS[name].get("timed_as"):
-                print(f"[sweep] {name}: timed as {base} (it differs only by the training seed)", flush=True)
-            else:
-                time_alone(name, VARIANTS[name], device)
+        # A second-seed variant is timed as its base (a training seed changes nothing per step).
+        names = dict.fromkeys(VARIANTS[n].get("timed_as", n) for n in a.only or list(VARIANTS))
+        for name in names:
+            time_alone(name, VARIANTS[name], device)
     elif not a.collect:
         for name in a.only or list(VARIANTS):
             print(f"[sweep] {name}", flush=True)

@@ -43,3 +43,49 @@ def test_time_alone_works_on_a_fresh_machine_and_averages_logged_windows_after_t
     assert recipe["variants"] == [] and recipe["timings"]["T_recipe_800_batch4"][
         "seconds_per_step"
     ] == pytest.approx(0.55)
+
+
+def test_collect_keeps_superseded_timings_and_a_fresh_run_uses_the_committed_speed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    runs, results = tmp_path / "outputs" / "recipe", tmp_path / "results"
+    runs.mkdir(parents=True)
+    results.mkdir()
+    monkeypatch.setattr(recipe_sweep, "RUNS", runs)
+    monkeypatch.setattr(recipe_sweep, "REPO", tmp_path)
+    monkeypatch.setattr(recipe_sweep, "plot", lambda entries, path: None)
+    earlier = {"seconds_per_step": 0.443, "steps": 100, "date": "2026-12-19T20:00:00"}
+    later = {"seconds_per_step": 0.341, "steps": 100, "date": "2026-12-19T23:30:00"}
+    (results / "recipe.json").write_text(
+        json.dumps({"variants": [], "timings": {"T_recipe_800_batch4": earlier}})
+    )
+    (runs / "T_recipe_800_batch4.timing.json").write_text(json.dumps(later))
+    recipe = json.loads(recipe_sweep.collect().read_text())
+    assert recipe["timings"]["T_recipe_800_batch4"] == later
+    assert recipe["timings_superseded"] == [{"name": "T_recipe_800_batch4", **earlier}]
+    # this machine's older timing file never replaces a newer committed one
+    (runs / "T_recipe_800_batch4.timing.json").write_text(json.dumps(earlier))
+    again = json.loads(recipe_sweep.collect().read_text())
+    assert again["timings"]["T_recipe_800_batch4"] == later and len(again["timings_superseded"]) == 1
+    # a run trained here whose speed was timed on an earlier session: the committed speed counts
+    (runs / "T_recipe_800_batch4.timing.json").unlink()
+    info = runs / "T_recipe_800_batch4" / "eval" / "000400" / "eval_info.json"
+    info.parent.mkdir(parents=True)
+    info.write_text(json.dumps({"overall": {"n_episodes": 20, "pc_success": 50.0}}))
+    entry = recipe_sweep.summarise(
+        "T_recipe_800_batch4", recipe_sweep.VARIANTS["T_recipe_800_batch4"], again["timings"]
+    )
+    assert entry["seconds_per_step"] == 0.341 and entry["curve"][0]["cpu_minutes"] == round(
+        400 * 0.341 / 60, 2
+    )
+    assert entry["seconds_per_step_measured"].startswith("alone")
+
+
+def test_time_only_a_second_seed_times_its_base(monkeypatch: pytest.MonkeyPatch) -> None:
+    timed: list[str] = []
+    monkeypatch.setattr(recipe_sweep, "time_alone", lambda name, spec, device: timed.append(name))
+    monkeypatch.setattr(recipe_sweep, "collect", lambda: Path("results/recipe.json"))
+    recipe_sweep.main(
+        ["--time", "--device", "cpu", "--only", "U_recipe_300_batch16_seed1001", "U_recipe_300_batch16"]
+    )
+    assert timed == ["U_recipe_300_batch16"]
