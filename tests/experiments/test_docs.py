@@ -106,31 +106,33 @@ def test_history_table_joins_each_runs_latent_readings_validation_and_paired_tes
     ]
 
 
+def _effect(z: float, zero: float, n: int, only: list[int], p: float, seeds: int = 1) -> dict[str, Any]:
+    """A history_effect record as collect writes it (experiments/reproduce/seeds.py)."""
+    return {
+        "pc_encoder_z": z,
+        "pc_zero_z": zero,
+        "n_episodes": n,
+        "n_seeds": seeds,
+        "discordant": only,
+        "p_value": p,
+    }
+
+
 def test_history_table_shows_each_training_seeds_test_and_the_pooled_one() -> None:
     run = "results/history/basketball_free1_beta10_steps600"
 
-    def effect(z: float, zero: float, n: int, only: list[int], p: float, seeds: int = 1) -> dict[str, Any]:
-        return {
-            "pc_encoder_z": z,
-            "pc_zero_z": zero,
-            "n_episodes": n,
-            "n_seeds": seeds,
-            "discordant": only,
-            "p_value": p,
-        }
-
-    default = {"seed": 1000, "selected_step": 600, "history_effect": effect(40.0, 31.0, 100, [12, 3], 0.035)}
+    default = {"seed": 1000, "selected_step": 600, "history_effect": _effect(40.0, 31.0, 100, [12, 3], 0.035)}
     other = {
         "seed": 1001,
         "selected_step": 300,
         "curve": [{"step": 300, "pc_success": 25.0}, {"step": 600, "pc_success": 20.0}],
-        "history_effect": effect(30.0, 30.0, 100, [2, 2], 1.0),
+        "history_effect": _effect(30.0, 30.0, 100, [2, 2], 1.0),
     }
     entry = {
         "curve": [{"step": 300, "pc_success": 10.0}, {"step": 600, "pc_success": 35.0}],
         "best_step": 600,
         "per_seed": [default, other],
-        "history_effect": effect(35.0, 30.5, 200, [14, 5], 0.064, seeds=2),
+        "history_effect": _effect(35.0, 30.5, 200, [14, 5], 0.064, seeds=2),
     }
     rows = docs.history_table({f"{run}/summary.json": {"basketball": {"ghcbc": entry}}}).splitlines()[2:]
     name = "basketball_free1_beta10_steps600"
@@ -147,14 +149,7 @@ def test_history_table_never_shows_another_seeds_test_on_the_default_seeds_rows(
     """Only seed 1001 has both tests, so the run's pooled effect is seed 1001's alone (n_seeds 1):
     the default seed's chosen step must show no test rather than seed 1001's."""
     run = "results/history/basketball_free1_beta10_steps600"
-    effect = {
-        "pc_encoder_z": 30.0,
-        "pc_zero_z": 20.0,
-        "n_episodes": 100,
-        "n_seeds": 1,
-        "discordant": [12, 2],
-        "p_value": 0.013,
-    }
+    effect = _effect(30.0, 20.0, 100, [12, 2], 0.013)
     other = {
         "seed": 1001,
         "selected_step": 600,
