@@ -111,7 +111,9 @@ def trace_episodes(policy_path: Path, task: str, seed: int, n_episodes: int, dev
     sim = vec.envs[0].unwrapped
 
     chunks: list[torch.Tensor] = []
-    policy.model.register_forward_hook(lambda _m, _i, out: chunks.append(out[0].detach()))
+    getattr(policy, "inference_model", policy.model).register_forward_hook(
+        lambda _m, _i, out: chunks.append(out[0].detach())
+    )
     steps: list[dict[str, Any]] = []
 
     def after_select(p: Any) -> None:

@@ -38,6 +38,7 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
     from lerobot.policies.factory import make_pre_post_processors
 
     from lerobot_ghcbc.datasets.video import best_video_backend
+    from lerobot_ghcbc.policy.inputs import training_inputs
     from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
 
     policy = GHCBCPolicy.from_pretrained(model_dir).eval()
@@ -55,16 +56,17 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
     batch = pre(torch.utils.data.default_collate([dataset[int(i)] for i in index]))
     config = policy.config
     config.latent_sample_at_inference = False  # z = mu: the encoder's own reading of the history
+    model = policy.inference_model  # the weights that act: the average when ema_decay > 0
     with torch.no_grad():
-        inputs = policy.build_training_inputs(batch)
-        chunk_mu, (mu, log_sigma_x2) = policy.model(inputs)
+        inputs, _ = training_inputs(config, model, batch, None, 0, False)
+        chunk_mu, (mu, log_sigma_x2) = model(inputs)
         # z ~ N(mu, sigma), as the policy acts by default: sigma's noise moves the chunk too, even
         # where mu says nothing about the history.
         config.latent_sample_at_inference = True
         torch.manual_seed(seed)
-        chunk_sampled, _ = policy.model(inputs)
+        chunk_sampled, _ = model(inputs)
         config.latent_prior_at_inference = True
-        chunk_zero, _ = policy.model(inputs)
+        chunk_zero, _ = model(inputs)
     kl = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
     valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
 

@@ -139,6 +139,12 @@ VARIANTS: dict[str, dict] = {
     **two_seeds(
         "U_recipe_300_batch16", {"policy": "ghcbc", "steps": 300, "batch_size": 16, "overrides": RECIPE}
     ),
+    # The 400-step runs swing by 30-60 points between checkpoints: does an average of the weights
+    # (ema_decay 0.99, ~100 steps) hold the good ones? P's recipe, the same two training seeds.
+    **two_seeds(
+        "V_recipe_400_ema0.99",
+        {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, "ema_decay": 0.99}},
+    ),
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",

@@ -23,6 +23,7 @@ from lerobot_ghcbc.constants import (
 )
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.pose_vectors import segment_annotations
+from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
 from lerobot_ghcbc.presets import PRESETS
 
 IMAGE_SHAPE = (32, 40, 3)  # H, W, C: the smallest the backbones accept
@@ -141,3 +142,15 @@ def delta_timestamps(config: GHCBCConfig, dataset: LeRobotDataset) -> dict[str, 
 
 def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
     return torch.utils.data.default_collate(items)
+
+
+def training_batch(dataset: LeRobotDataset, config: GHCBCConfig, indices=range(8)) -> dict:
+    """A preprocessed training batch of the dataset's windows, as lerobot-train feeds the policy."""
+    windows = LeRobotDataset(
+        dataset.repo_id,
+        root=dataset.root,
+        delta_timestamps=delta_timestamps(config, dataset),
+        video_backend="pyav",
+    )
+    preprocessor, _ = make_ghcbc_pre_post_processors(config, dataset.meta.stats)
+    return preprocessor(collate([windows[i] for i in indices]))

@@ -7,22 +7,19 @@ from types import SimpleNamespace
 
 import pytest
 import torch
-from lerobot.datasets import LeRobotDataset
 
 from lerobot_ghcbc.constants import OBS_EE_POSE, OBS_STATE, OBS_WRIST_IMAGE, REFERENCE_STATE
 from lerobot_ghcbc.errors import GHCBCConfigError
 from lerobot_ghcbc.policy.backbones import weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
-from lerobot_ghcbc.policy.processor_ghcbc import make_ghcbc_pre_post_processors
 from lerobot_ghcbc.presets import PRESETS
 from tests.policy.policy_helpers import (
     TINY,
-    collate,
     dataset_config,
-    delta_timestamps,
     policy_features,
     tiny_config,
+    training_batch,
 )
 
 # Paper Table 2 rows 2-7 (row 1 is LeRobot's ACT).
@@ -34,17 +31,6 @@ TABLE2_ROWS = {
     6: {"pose_input": "gcbc", "latent": "hcbc_actions"},
     7: {"pose_input": "gcbc", "latent": "hcbc_actions_images"},
 }
-
-
-def training_batch(dataset: LeRobotDataset, config: GHCBCConfig, indices=range(8)) -> dict:
-    windows = LeRobotDataset(
-        dataset.repo_id,
-        root=dataset.root,
-        delta_timestamps=delta_timestamps(config, dataset),
-        video_backend="pyav",
-    )
-    preprocessor, _ = make_ghcbc_pre_post_processors(config, dataset.meta.stats)
-    return preprocessor(collate([windows[i] for i in indices]))
 
 
 def test_defaults_are_the_paper_table3():

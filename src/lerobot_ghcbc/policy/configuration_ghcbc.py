@@ -140,6 +140,10 @@ class GHCBCConfig(PreTrainedConfig):
         optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
         scheduler: "constant" ([code], ACT) or "cosine" (LeRobot's cosine decay with warmup over
             the run, to a tenth of the learning rate).
+        ema_decay: 0 (default, [code]) or the decay in (0, 1) of an exponential moving average of
+            the weights, updated after every optimiser step and used for inference (the raw
+            weights keep training; a checkpoint holds both). Short runs swing by tens of points
+            between checkpoints; the average smooths that.
     """
 
     n_obs_steps: int = 1
@@ -203,6 +207,7 @@ class GHCBCConfig(PreTrainedConfig):
     optimizer_weight_decay: float = 1e-4
     optimizer_lr_backbone: float = 1e-5
     scheduler: str = "constant"
+    ema_decay: float = 0.0
 
     @config_errors("policy", aliases=THRESHOLD_FIELDS)
     def __post_init__(self) -> None:
@@ -271,6 +276,11 @@ class GHCBCConfig(PreTrainedConfig):
         check_camera_fields(self)
         if self.kl_free_nats < 0:
             raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")
+        if not 0 <= self.ema_decay < 1:
+            raise ValueError(
+                f"ema_decay={self.ema_decay} must be in [0, 1): 0 turns the weight average off, e.g. "
+                "0.99 averages over ~100 optimiser steps."
+            )
         if self.vision_backbone == "small_cnn" and self.pretrained_backbone_weights == "DEFAULT":
             self.pretrained_backbone_weights = None  # it has no pretrained weights: DEFAULT is none
         self.backbone_norm = resolve_norm(self.backbone_norm, self.pretrained_backbone_weights)

@@ -28,6 +28,7 @@ from lerobot.policies.act.modeling_act import (
 from lerobot.policies.pretrained import PreTrainedPolicy
 from safetensors import SafetensorError
 from torch import Tensor, nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from lerobot_ghcbc.policy.backbones import build_backbone, weights_from_checkpoint
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
@@ -89,6 +90,14 @@ class GHCBCPolicy(PreTrainedPolicy):
             check_training_dataset(config, dataset_meta.features, getattr(dataset_meta, "root", None))
         self.config = config
         self.model = GHCBC(config)
+        # The weight average for inference (config.ema_decay), torch's own; updated by update().
+        self.ema_model: AveragedModel | None = None
+        if config.ema_decay > 0:
+            self.ema_model = AveragedModel(
+                self.model, multi_avg_fn=get_ema_multi_avg_fn(config.ema_decay), use_buffers=True
+            )
+            self.ema_model.requires_grad_(False)
+            self.ema_model.module.config = config  # one config: inference flags set later reach both
 
         # raw gripper command = normalised * scale + offset (see policy/normalization.py).
         scale, offset = gripper_denormalisation(config, dataset_stats)
@@ -119,6 +128,16 @@ class GHCBCPolicy(PreTrainedPolicy):
         ]
         return [{"params": rest}, {"params": backbone, "lr": self.config.optimizer_lr_backbone}]
 
+    def update(self) -> None:
+        """After each optimiser step (LeRobot's train loop calls it): one step of the weight average."""
+        if self.ema_model is not None:
+            self.ema_model.update_parameters(self.model)
+
+    @property
+    def inference_model(self) -> "GHCBC":
+        """The network that acts: the weight average when config.ema_decay > 0, else the weights."""
+        return self.model if self.ema_model is None else self.ema_model.module
+
     def reset(self) -> None:
         """Episode start: empty FIFOs, references taken from the next observation, g_ref = 0."""
         if self.config.temporal_ensemble_coeff is not None:
@@ -134,7 +153,7 @@ class GHCBCPolicy(PreTrainedPolicy):
         """Chunk (B, chunk_size, A) for the current observation and history (FIFOs unchanged)."""
         self.eval()
         inputs, _ = self.build_inference_inputs(batch)
-        return self.model(inputs)[0]
+        return self.inference_model(inputs)[0]
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs: Any) -> Tensor:
@@ -146,10 +165,10 @@ class GHCBCPolicy(PreTrainedPolicy):
         if must_predict or self.config.uses_history_images:
             inputs, pooled = self.build_inference_inputs(batch)
         if ensembling:
-            action = self.temporal_ensembler.update(self.model(inputs)[0])
+            action = self.temporal_ensembler.update(self.inference_model(inputs)[0])
         else:
             if must_predict:
-                chunk = self.model(inputs)[0][:, : self.config.n_action_steps]
+                chunk = self.inference_model(inputs)[0][:, : self.config.n_action_steps]
                 self._action_queue.extend(chunk.transpose(0, 1))
             action = self._action_queue.popleft()
         self._after_execution(batch, action, pooled)
@@ -204,7 +223,7 @@ class GHCBCPolicy(PreTrainedPolicy):
             some_pose = state if state is not None else ee_pose
             self._gripper_state = torch.zeros(some_pose.shape[0], device=some_pose.device)
         references = (self._reference_state, self._reference_ee_pose)
-        return inference_inputs(self.config, self.model, batch, references, self.history)
+        return inference_inputs(self.config, self.inference_model, batch, references, self.history)
 
     def _after_execution(self, batch: dict[str, Tensor], action: Tensor, pooled: Tensor | None) -> None:
         """Algorithm 2 steps 4-5: push u_t and this frame's feature, then apply a gripper toggle."""
