@@ -1,7 +1,7 @@
 """Regenerate every results table in README.md and docs/ (and the tables under results/) from the
 committed JSON in results/.
 
-    python -m experiments.docs            # rewrite the generated blocks and tables, draw results/headline.png
+    python -m experiments.docs            # rewrite the generated blocks and tables, redraw every figure
     python -m experiments.docs --check    # exit 1, naming the files, if any differs from the JSON
 
 In a Markdown file a generated table sits between two marker lines,
@@ -13,7 +13,9 @@ In a Markdown file a generated table sits between two marker lines,
 and everything outside the markers is hand-written prose. The tables are rendered by the same
 functions that write results/table.md, recipe.md, robustness.md (`experiments.reproduce.results`,
 `experiments.sweeps.recipe_table`, `lerobot_ghcbc.evaluation.robustness`), so a table in the README
-can never drift from its results/ file. Deterministic and without plotting unless asked, so
+can never drift from its results/ file. The figures the docs show (results/headline.png, each
+summary's `<task>_success_vs_step.png`, results/recipe.png) are redrawn from the same JSON; `--check`
+compares the text only (a PNG's bytes depend on the matplotlib build), so that
 `tests/experiments/test_docs.py` can compare the committed files with what this produces.
 """
 
@@ -207,6 +209,18 @@ def quickstart_table(data: dict[str, Any]) -> str:
         f"| {t['train'] / 60:.1f} min ({data['steps'] / t['train']:.2f}) | {t['evaluate']} s | {t['total'] / 60:.1f} min "
         f"| {data['pc_success']:.0f} % ({data['n_episodes']}) | {data['blind_floor_pc_success']:.0f} % |\n"
     )
+
+
+def quickstart_attempts_table(data: dict[str, Any]) -> str:
+    """The cheaper quickstart recipes tried (results/quickstart/attempts.json), each success read
+    from the eval file it names."""
+    preset = "$(python -m lerobot_ghcbc.presets cpu)"
+    out = ["| steps | flags beyond the `cpu` preset | success (episodes, seeds 100000..) |", "|---|---|---|"]
+    for a in data["attempts"]:
+        overall = load(a["eval_info"])["overall"]
+        extra = a["flags"].replace(preset, "").strip() or "none"
+        out.append(f"| {a['steps']} | `{extra}` | {overall['pc_success']:.0f} % ({overall['n_episodes']}) |")
+    return "\n".join(out) + "\n"
 
 
 def test_times_table(data: dict[str, Any]) -> str:
@@ -422,6 +436,7 @@ TABLES = {
         Table("record_speed", "results/record_speed.json", record_speed_table),
         Table("train_throughput", "results/train_throughput.json", throughput_table),
         Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
+        Table("quickstart_attempts", "results/quickstart/attempts.json", quickstart_attempts_table),
         Table("test_times", "results/test_times.json", test_times_table),
         Table("eval_jobs", "results/eval_jobs.json", eval_jobs_table),
         Table("env_speed", "results/env_speed.json", env_speed_table),
@@ -487,10 +502,39 @@ def stale() -> list[str]:
     return [path for path, text in expected().items() if (REPO / path).read_text() != text]
 
 
+def curve_figures() -> dict[str, Path]:
+    """{summary file: its folder} for every summary whose learning curves the docs show."""
+    return {
+        SUMMARY: REPO / "results",
+        **{f"results/{n}/summary.json": REPO / "results" / n for n in EXPERIMENTS},
+    }
+
+
+def figure_paths() -> list[Path]:
+    """Every figure `draw_figures` writes (tests/experiments/test_docs.py: each one the docs show)."""
+    paths = [REPO / "results" / "headline.png", REPO / "results" / "recipe.png"]
+    for source, folder in curve_figures().items():
+        paths += [folder / f"{task}_success_vs_step.png" for task in load(source)]  # plot_curves' names
+    return paths
+
+
+def draw_figures() -> list[Path]:
+    """Every figure the docs show, from the committed JSON: the headline bars, the learning curves
+    of the headline summary and of each experiment folder, the recipe sweep's curves."""
+    from experiments.sweeps import recipe_sweep  # matplotlib and the sweep's variants: only here
+
+    written = [res.plot_headline(load(SUMMARY), REPO / "results")]
+    for source, folder in curve_figures().items():
+        written += res.plot_curves(load(source), folder)
+    recipe_png = REPO / "results" / "recipe.png"
+    recipe_sweep.plot(load("results/recipe.json")["variants"], recipe_png)
+    return [*written, recipe_png]
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--check", action="store_true", help="write nothing; exit 1 if any file is out of date")
-    p.add_argument("--no-plots", action="store_true", help="do not redraw results/headline.png")
+    p.add_argument("--no-plots", action="store_true", help="do not redraw the figures")
     a = p.parse_args(argv)
     if a.check:
         if out_of_date := stale():
@@ -503,7 +547,8 @@ def main(argv: list[str] | None = None) -> int:
             res.write_atomic(REPO / path, text)
             print(f"[docs] rewrote {path}")
     if not a.no_plots:
-        print(f"[docs] wrote {res.plot_headline(load(SUMMARY), REPO / 'results').relative_to(REPO)}")
+        for path in draw_figures():
+            print(f"[docs] drew {path.relative_to(REPO)}")
     return 0
 
 

@@ -5,6 +5,7 @@ renders to (run the command and commit), and pin the generator's block handling.
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import pytest
@@ -20,6 +21,20 @@ def test_committed_docs_and_tables_match_the_json() -> None:
 def test_every_table_is_used_and_every_docs_file_has_a_block() -> None:
     used = {m["name"] for path in docs.DOCS for m in docs.BLOCK.finditer((docs.REPO / path).read_text())}
     assert used == set(docs.TABLES), f"unused: {set(docs.TABLES) - used}, unknown: {used - set(docs.TABLES)}"
+
+
+def test_every_results_figure_the_docs_show_is_redrawn_by_the_command() -> None:
+    shown = {
+        m.group(0)
+        for path in (
+            "README.md",
+            *sorted(p.relative_to(docs.REPO).as_posix() for p in (docs.REPO / "docs").glob("*.md")),
+        )
+        for m in re.finditer(r"results/[\w./-]+\.png", (docs.REPO / path).read_text())
+    }
+    drawn = {p.relative_to(docs.REPO).as_posix() for p in docs.figure_paths()}
+    assert shown and shown <= drawn, f"shown but never redrawn: {sorted(shown - drawn)}"
+    assert all((docs.REPO / p).is_file() for p in drawn)
 
 
 def test_readme_headline_and_table_md_come_from_one_function() -> None:
