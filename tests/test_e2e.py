@@ -156,3 +156,23 @@ def test_killed_training_resumes(demos: Path, tmp_path: Path) -> None:
     assert f"step:{killed_at + 1}" in text.replace(" ", "") or f"step:{killed_at + 2}" in text.replace(
         " ", ""
     ), text[-3000:]
+
+
+def test_lerobot_train_steps_the_weight_average_and_a_resume_goes_on(demos: Path, tmp_path: Path) -> None:
+    """--policy.ema_decay: LeRobot's loop calls GHCBCPolicy.update() after each optimiser step, the
+    checkpoint holds the average beside the weights, and `--resume=true` goes on averaging."""
+    from safetensors.torch import load_file
+
+    out = tmp_path / "train"
+    _cli("lerobot-train", *_train_args(demos, out, steps=3, save_freq=3), "--policy.ema_decay=0.9")
+
+    def weights() -> dict:
+        return load_file(out / "checkpoints" / "last" / "pretrained_model" / "model.safetensors")
+
+    first = weights()
+    assert int(first["ema_model.n_averaged"]) == 3
+    raw, average = first["model.action_head.weight"], first["ema_model.module.action_head.weight"]
+    assert not raw.equal(average)  # three steps of a 0.9 average lag the weights
+    cfg = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    _cli("lerobot-train", f"--config_path={cfg}", "--resume=true", "--steps=5")
+    assert int(weights()["ema_model.n_averaged"]) == 5
