@@ -142,8 +142,8 @@ class GHCBCConfig(PreTrainedConfig):
             the run, to a tenth of the learning rate).
         ema_decay: 0 (default, [code]) or the decay in (0, 1) of an exponential moving average of
             the weights, updated after every optimiser step and used for inference (the raw
-            weights keep training; a checkpoint holds both). Short runs swing by tens of points
-            between checkpoints; the average smooths that.
+            weights keep training; a checkpoint holds both). On 400-step push_button runs it
+            smoothed the curve but lagged weights still improving (docs/experiments.md).
     """
 
     n_obs_steps: int = 1
