@@ -7,12 +7,15 @@
 # directories (outputs/, results/<TASK>_<NORM>/), then traces the selected checkpoint on validation
 # seeds. Every stage resumes or skips what exists.
 #   TASK=basketball NORM=frozen_batch_norm POLICIES="row1" STEPS=15000 bash experiments/sweeps/trunk_norm.sh
+# SEEDS (default 1000) the training seeds, each its own run (the driver's --train-seeds: seed 1000's
+# run is <policy>, another's <policy>_seed<S>); the trace follows seed 1000's run.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
 NORM="${NORM:-frozen_batch_norm}"
 STEPS="${STEPS:-15000}"
 POLICIES="${POLICIES:-row1}"
+SEEDS="${SEEDS:-1000}"
 STAGES="${STAGES:-record train evaluate test collect trace}"
 TAG="${TASK}_${NORM}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
@@ -29,6 +32,6 @@ for stage in $STAGES; do
           --policy "outputs/$TAG/$TASK/$pol/checkpoints/$(printf %06d "$step")/pretrained_model" \
           --root "data/${TASK}_$space" --output "results/$TAG/${TASK}_gripper_trace_$pol.json"
       done ;;
-    *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" --policies $POLICIES --steps "$STEPS" ;;
+    *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" --policies $POLICIES --steps "$STEPS" --train-seeds $SEEDS ;;
   esac
 done
