@@ -195,6 +195,24 @@ def throughput_table(data: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+def compile_table(data: dict[str, Any]) -> str:
+    """Eager against torch.compile per training step (benchmarks/compile_cost.py)."""
+    return (
+        "\n".join(
+            [
+                f"| GHCBC training step, batch 8, {data['threads']} thread(s), {data['rounds']} alternating blocks "
+                f"of {data['steps_per_block']} steps | ms per step (median of blocks) |",
+                "|---|---|",
+                f"| eager | {data['eager_ms_per_step']:.0f} |",
+                f"| `torch.compile` (trunk and core network), after a first pass of "
+                f"{data['first_compiled_pass_s']:.0f} s | {data['compiled_ms_per_step']:.0f} |",
+                f"| speed-up | {data['speedup']:.2f} x |",
+            ]
+        )
+        + "\n"
+    )
+
+
 def quickstart_table(data: dict[str, Any]) -> str:
     """One measured `bash examples/quickstart.sh` (its quickstart_report.json)."""
     t = data["seconds"]
@@ -435,6 +453,7 @@ TABLES = {
         Table("loading", "results/benchmarks.json", loading_table),
         Table("record_speed", "results/record_speed.json", record_speed_table),
         Table("train_throughput", "results/train_throughput.json", throughput_table),
+        Table("compile_cost", "results/compile_cost.json", compile_table),
         Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
         Table("quickstart_attempts", "results/quickstart/attempts.json", quickstart_attempts_table),
         Table("test_times", "results/test_times.json", test_times_table),
