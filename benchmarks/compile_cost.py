@@ -26,23 +26,15 @@ from pathlib import Path
 
 import torch
 
-from benchmarks.policy_cost import build_policy
-from benchmarks.run_all import REPO, ensure_dataset
+from benchmarks.policy_cost import build_policy, train_step
+from benchmarks.run_all import REPO, ensure_dataset, write_json
 
 ADOPT_AT = 1.3  # issue 33 item 1: a lever is adopted when it buys this much per CPU-hour
 
 
 def block_ms(policy, optim, batches: list[dict]) -> float:
     """Median ms per training step over one pass of `batches`."""
-    times = []
-    for batch in batches:
-        t0 = time.perf_counter()
-        loss, _ = policy.forward(batch)
-        loss.backward()
-        optim.step()
-        optim.zero_grad()
-        times.append(time.perf_counter() - t0)
-    return 1000 * statistics.median(times)
+    return 1000 * statistics.median(train_step(policy, optim, batch) for batch in batches)
 
 
 def measure(root: Path, repo_id: str, preset: str, batch_size: int, steps: int, rounds: int) -> dict:
@@ -116,10 +108,7 @@ def main(argv: list[str] | None = None) -> None:
         "adopt": result["speedup"] >= ADOPT_AT,
         "minutes": round((time.time() - start) / 60, 1),
     }
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    partial = a.out.with_suffix(".partial")
-    partial.write_text(json.dumps(report, indent=1) + "\n")
-    partial.replace(a.out)  # whole or not at all
+    write_json(a.out, report)  # whole or not at all
     print(json.dumps(report, indent=1))
 
 

@@ -51,6 +51,16 @@ def _peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def train_step(policy, optim, batch: dict) -> float:
+    """Seconds for one forward + backward + optimiser step of `policy` on `batch`."""
+    t0 = time.perf_counter()
+    loss, _ = policy.forward(batch)
+    loss.backward()
+    optim.step()
+    optim.zero_grad()
+    return time.perf_counter() - t0
+
+
 def measure_train(
     policy_type: str, overrides: dict, root: Path, repo_id: str, batch_size: int, steps: int
 ) -> dict:
@@ -63,15 +73,7 @@ def measure_train(
     optim = torch.optim.AdamW(policy.get_optim_params(), lr=1e-5)
 
     def one_pass() -> list[float]:
-        times = []
-        for batch in batches:
-            t0 = time.perf_counter()
-            loss, _ = policy.forward(batch)
-            loss.backward()
-            optim.step()
-            optim.zero_grad()
-            times.append(time.perf_counter() - t0)
-        return times
+        return [train_step(policy, optim, batch) for batch in batches]
 
     cold = one_pass()  # first sight of every frame: a feature cache (if any) is filled here
     warm = one_pass()  # steady state: what the bulk of a long training run costs
