@@ -332,6 +332,38 @@ def cameras_table(summaries: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+AUGMENTATION_RUN = re.compile(r"results/augmentation/(?P<arm>[^/]+)/summary\.json$")
+AUGMENTATION_NORMS = ("frozen_batch_norm", "group_norm")  # the suffix experiments/sweeps/augmentation.sh adds
+
+
+def augmentation_table(summaries: dict[str, Any]) -> str:
+    """Issue 33 item 1, one row per arm of experiments/sweeps/augmentation.sh and policy: its
+    validation curve (the arms never see the test seeds), its best checkpoint with the Wilson
+    interval, and its training hours (wall time; arms trained side by side say so in the docs)."""
+    rows = [
+        "| task | policy | augmentation | trunk norm | steps | validation % by step (20 episodes each) "
+        "| best % (95 % CI) @ step | train h |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for path, data in sorted(summaries.items()):
+        m = AUGMENTATION_RUN.match(path)
+        if not m:
+            continue
+        for task, entries in data.items():
+            arm = m["arm"].removeprefix(f"{task}_")
+            norm = next((n for n in AUGMENTATION_NORMS if arm.endswith(f"_{n}")), None)
+            arm = arm.removesuffix(f"_{norm}") if norm else arm
+            for pol, r in entries.items():
+                curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
+                lo, hi = r["ci95_best"]
+                rows.append(
+                    f"| {task} | {pol} | {arm} | {norm or 'preset'} | {r['train_steps']} | {curve} "
+                    f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
+                    f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
+                )
+    return "\n".join(rows) + "\n"
+
+
 HISTORY_RUN = re.compile(r"results/history/(?P<run>[^/]+)/(?P<file>[^/]+)\.json$")
 
 
@@ -461,6 +493,7 @@ TABLES = {
         Table("env_speed", "results/env_speed.json", env_speed_table),
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
         Table("history", "results/history/*/*.json", history_table),
+        Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

@@ -183,3 +183,26 @@ def test_history_table_never_shows_another_seeds_test_on_the_default_seeds_rows(
         f"| {name} | 600 | – | – | – | 35 | – | – | – |",
         f"| {name} (seed 1001) | 600 | – | – | – | 25 | 30 / 20 (100) | 12 / 2 | 0.013 |",
     ]
+
+
+def test_augmentation_table_names_each_arm_its_trunk_norm_and_its_best_validation_checkpoint() -> None:
+    def entry(curve: list[float], best: int, hours: float) -> dict[str, Any]:
+        points = [{"step": 3000 * (i + 1), "pc_success": pc} for i, pc in enumerate(curve)]
+        points[-1]["train_hours"] = hours
+        return {"curve": points, "best": max(curve), "best_step": best, "ci95_best": [30.0, 70.0],
+                "train_steps": 6000}  # fmt: skip
+
+    summaries = {
+        "results/augmentation/basketball_shift_frozen_batch_norm/summary.json": {
+            "basketball": {"ghcbc": entry([10.0, 50.0], 6000, 1.31)}
+        },
+        "results/augmentation/push_button_shift8/summary.json": {
+            "push_button": {"act": entry([90.0, 85.0], 3000, 0.2)}
+        },
+        "results/cameras/wrist/summary.json": {"basketball": {"ghcbc": entry([0.0, 0.0], 3000, 1.0)}},
+    }
+    rows = docs.augmentation_table(summaries).splitlines()[2:]
+    assert rows == [
+        "| basketball | ghcbc | shift | frozen_batch_norm | 6000 | 3000: 10, 6000: 50 | 50 (30–70) @6000 | 1.31 |",
+        "| push_button | act | shift8 | preset | 6000 | 3000: 90, 6000: 85 | 90 (30–70) @3000 | 0.20 |",
+    ]
