@@ -333,13 +333,14 @@ def cameras_table(summaries: dict[str, Any]) -> str:
 
 
 AUGMENTATION_RUN = re.compile(r"results/augmentation/(?P<arm>[^/]+)/summary\.json$")
-AUGMENTATION_NORMS = ("frozen_batch_norm", "group_norm")  # the suffix experiments/sweeps/augmentation.sh adds
 
 
 def augmentation_table(summaries: dict[str, Any]) -> str:
     """Issue 33 item 1, one row per arm of experiments/sweeps/augmentation.sh and policy: its
     validation curve (the arms never see the test seeds), its best checkpoint with the Wilson
     interval, and its training hours (wall time; arms trained side by side say so in the docs)."""
+    from lerobot_ghcbc.policy.backbones import BACKBONE_NORMS  # the suffix NORM adds to an arm's name
+
     rows = [
         "| task | policy | augmentation | trunk norm | steps | validation % by step (20 episodes each) "
         "| best % (95 % CI) @ step | train h |",
@@ -351,7 +352,7 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
             continue
         for task, entries in data.items():
             arm = m["arm"].removeprefix(f"{task}_")
-            norm = next((n for n in AUGMENTATION_NORMS if arm.endswith(f"_{n}")), None)
+            norm = next((n for n in BACKBONE_NORMS if arm.endswith(f"_{n}")), None)
             arm = arm.removesuffix(f"_{norm}") if norm else arm
             for pol, r in entries.items():
                 curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
