@@ -351,7 +351,7 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
         if not m:
             continue
         for task, entries in data.items():
-            arm = m["arm"].removeprefix(f"{task}_")
+            arm = re.sub(r"_steps\d+$", "", m["arm"].removeprefix(f"{task}_"))  # `steps` has it
             norm = next((n for n in BACKBONE_NORMS if arm.endswith(f"_{n}")), None)
             arm = arm.removesuffix(f"_{norm}") if norm else arm
             for pol, r in entries.items():

@@ -34,6 +34,7 @@ esac
 TAG="augmentation/${TASK}_${AUG}"
 [ "$AUG" != shift ] || [ "$SHIFT_PAD" = 6 ] || TAG="${TAG}${SHIFT_PAD}"
 [ -z "${NORM:-}" ] || { FLAGS+=(--policy-flag "backbone_norm=$NORM"); TAG="${TAG}_$NORM"; }
+[ "$STEPS" = 15000 ] || TAG="${TAG}_steps$STEPS"  # another budget is another run, never a resumed one
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
 RUN=(--tasks "$TASK" --policies $POLICIES --steps "$STEPS" --train-seeds $SEEDS --eval-jobs "$EVAL_JOBS"

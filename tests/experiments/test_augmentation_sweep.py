@@ -87,6 +87,9 @@ def test_eval_steps_and_norm_reach_the_driver_and_the_directory_name(tmp_path: P
     assert call[i + 1 : i + 3] == ["3000", "6000"]
     assert call[call.index("--policy-flag") + 1] == "backbone_norm=frozen_batch_norm"
     assert call[call.index("--results-dir") + 1] == "results/augmentation/sort_none_frozen_batch_norm"
+    # Another budget gets its own directories: a 6000-step run is never resumed to 15000 steps.
+    done, calls = run_sweep("augmentation.sh", tmp_path, AUG="none", STAGES="train", STEPS="6000")
+    assert calls[-1][calls[-1].index("--runs-dir") + 1] == "outputs/augmentation/sort_none_steps6000"
 
 
 @pytest.mark.parametrize("stage_env", [{"AUG": "crop"}, {"STAGES": "test"}])

@@ -193,7 +193,7 @@ def test_augmentation_table_names_each_arm_its_trunk_norm_and_its_best_validatio
                 "train_steps": 6000}  # fmt: skip
 
     summaries = {
-        "results/augmentation/basketball_shift_frozen_batch_norm/summary.json": {
+        "results/augmentation/basketball_shift_frozen_batch_norm_steps6000/summary.json": {
             "basketball": {"ghcbc": entry([10.0, 50.0], 6000, 1.31)}
         },
         "results/augmentation/push_button_shift8/summary.json": {
