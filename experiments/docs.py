@@ -213,20 +213,26 @@ def compile_table(data: dict[str, Any]) -> str:
     )
 
 
-def quickstart_table(data: dict[str, Any]) -> str:
-    """One measured `bash examples/quickstart.sh` (its quickstart_report.json)."""
-    t = data["seconds"]
-    if min(t["record"], t["train"], t["evaluate"]) < 0:
-        raise SystemExit(
-            "a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT"
-        )
-    return (
+def quickstart_table(reports: dict[str, Any]) -> str:
+    """Each measured `bash examples/quickstart.sh` (its quickstart_report.json, copied to
+    results/quickstart/run_<date>.json), one row per run, oldest first."""
+    rows = [
         "| date | cores | demos | steps | recording | training (steps/s with start-up) | evaluation | total "
-        "| success (episodes) | blind floor |\n|---|---|---|---|---|---|---|---|---|---|\n"
-        f"| {data['date'][:10]} | {data['cpu_cores']} | {data['demos']} | {data['steps']} | {t['record']} s "
-        f"| {t['train'] / 60:.1f} min ({data['steps'] / t['train']:.2f}) | {t['evaluate']} s | {t['total'] / 60:.1f} min "
-        f"| {data['pc_success']:.0f} % ({data['n_episodes']}) | {data['blind_floor_pc_success']:.0f} % |\n"
-    )
+        "| success (episodes) | blind floor |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for path, data in sorted(reports.items(), key=lambda kv: kv[1]["date"]):
+        t = data["seconds"]
+        if min(t["record"], t["train"], t["evaluate"]) < 0:
+            raise SystemExit(
+                f"{path}: a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT"
+            )
+        rows.append(
+            f"| {data['date'][:10]} | {data['cpu_cores']} | {data['demos']} | {data['steps']} | {t['record']} s "
+            f"| {t['train'] / 60:.1f} min ({data['steps'] / t['train']:.2f}) | {t['evaluate']} s | {t['total'] / 60:.1f} min "
+            f"| {data['pc_success']:.0f} % ({data['n_episodes']}) | {data['blind_floor_pc_success']:.0f} % |"
+        )
+    return "\n".join(rows) + "\n"
 
 
 def quickstart_attempts_table(data: dict[str, Any]) -> str:
@@ -487,7 +493,7 @@ TABLES = {
         Table("record_speed", "results/record_speed.json", record_speed_table),
         Table("train_throughput", "results/train_throughput.json", throughput_table),
         Table("compile_cost", "results/compile_cost.json", compile_table),
-        Table("quickstart", "results/quickstart/run_2026-12-18.json", quickstart_table),
+        Table("quickstart", "results/quickstart/run_*-*-*[0-9].json", quickstart_table),
         Table("quickstart_attempts", "results/quickstart/attempts.json", quickstart_attempts_table),
         Table("test_times", "results/test_times.json", test_times_table),
         Table("eval_jobs", "results/eval_jobs.json", eval_jobs_table),
