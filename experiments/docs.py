@@ -306,6 +306,11 @@ def seeds_table(summary: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def curve_cell(r: dict[str, Any]) -> str:
+    """A run's validation curve in one cell: "step: %, step: %, ..."."""
+    return ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
+
+
 CAMERA_ARMS = {"wrist": "wrist only", "wrist_external": "wrist + external"}
 
 
@@ -322,7 +327,7 @@ def cameras_table(summaries: dict[str, Any]) -> str:
         r = (entries or {}).get("basketball", {}).get("ghcbc")
         if not r:
             continue
-        curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
+        curve = curve_cell(r)
         test = res.result_of(r)
         n = f", n = {test['n_episodes']}" if test else ""
         fails = (
@@ -361,7 +366,7 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
             norm = next((n for n in BACKBONE_NORMS if arm.endswith(f"_{n}")), None)
             arm = arm.removesuffix(f"_{norm}") if norm else arm
             for pol, r in entries.items():
-                curve = ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
+                curve = curve_cell(r)
                 lo, hi = r["ci95_best"]
                 rows.append(
                     f"| {task} | {pol} | {arm} | {norm or 'preset'} | {r['train_steps']} | {curve} "
