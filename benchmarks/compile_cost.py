@@ -70,32 +70,34 @@ def measure(root: Path, repo_id: str, preset: str, batch_size: int, steps: int, 
     }
 
 
-def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_block_args(p: argparse.ArgumentParser) -> None:
+    """The options every alternating-blocks benchmark takes (this one, frozen_trunk_cost.py)."""
     p.add_argument("--root", type=Path, help="a GHCBC-annotated LeRobotDataset (default: record one)")
     p.add_argument("--repo-id", default="local/bench")
-    p.add_argument("--preset", default="cpu")
     p.add_argument("--batch-size", type=int, default=8)
     p.add_argument("--steps", type=int, default=8, help="training steps per timed block")
     p.add_argument("--rounds", type=int, default=5, help="alternating blocks per variant")
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1)
-    p.add_argument("--out", type=Path, default=REPO / "results" / "compile_cost.json")
-    a = p.parse_args(argv)
+
+
+def block_setup(p: argparse.ArgumentParser, a: argparse.Namespace) -> Path:
+    """Check the block options, set the thread count; the dataset root (recorded on first use)."""
     for name in ("batch_size", "steps", "rounds", "threads"):
         if getattr(a, name) < 1:
             p.error(f"--{name.replace('_', '-')}={getattr(a, name)} must be >= 1")
-    root = a.root.resolve() if a.root else None
-    if root is None:
-        root = REPO / "outputs" / "bench" / "sort_video"
-        ensure_dataset(root, "video", 10)
     torch.set_num_threads(a.threads)
-    start = time.time()
-    result = measure(root, a.repo_id, a.preset, a.batch_size, a.steps, a.rounds)
-    report = {
-        "what": f"GHCBC {a.preset} preset, forward + backward + AdamW, batch {a.batch_size}, eager against "
-        "torch.compile (trunk and core network), alternating blocks in one process",
+    if a.root:
+        return a.root.resolve()
+    root = REPO / "outputs" / "bench" / "sort_video"
+    ensure_dataset(root, "video", 10)
+    return root
+
+
+def block_report(module: str, argv: list[str] | None, root: Path, a: argparse.Namespace) -> dict:
+    """What every alternating-blocks report says of how it was measured."""
+    return {
         "command": " ".join(
-            ["python -m benchmarks.compile_cost", *(argv if argv is not None else sys.argv[1:])]
+            [f"python -m benchmarks.{module}", *(argv if argv is not None else sys.argv[1:])]
         ),
         "dataset": str(root.relative_to(REPO)) if root.is_relative_to(REPO) else root.name,
         "torch": torch.__version__,
@@ -104,6 +106,22 @@ def main(argv: list[str] | None = None) -> None:
         "hardware": f"{os.cpu_count()} CPU cores ({platform.processor() or platform.machine()}), no GPU",
         "steps_per_block": a.steps,
         "rounds": a.rounds,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_block_args(p)
+    p.add_argument("--preset", default="cpu")
+    p.add_argument("--out", type=Path, default=REPO / "results" / "compile_cost.json")
+    a = p.parse_args(argv)
+    root = block_setup(p, a)
+    start = time.time()
+    result = measure(root, a.repo_id, a.preset, a.batch_size, a.steps, a.rounds)
+    report = {
+        "what": f"GHCBC {a.preset} preset, forward + backward + AdamW, batch {a.batch_size}, eager against "
+        "torch.compile (trunk and core network), alternating blocks in one process",
+        **block_report("compile_cost", argv, root, a),
         **result,
         "adopt": result["speedup"] >= ADOPT_AT,
         "minutes": round((time.time() - start) / 60, 1),

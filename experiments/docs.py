@@ -195,21 +195,22 @@ def throughput_table(data: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+def block_cost_table(data: dict[str, Any], rows: list[tuple[str, float]]) -> str:
+    """A step-cost benchmark of alternating blocks (benchmarks/compile_cost.py and the like): ms per
+    step of each variant, then the speed-up of the second over the first."""
+    head = (
+        f"| GHCBC training step, batch 8, {data['threads']} thread(s), {data['rounds']} alternating blocks "
+        f"of {data['steps_per_block']} steps | ms per step (median of blocks) |"
+    )
+    lines = [head, "|---|---|", *(f"| {label} | {ms:.0f} |" for label, ms in rows)]
+    return "\n".join([*lines, f"| speed-up | {data['speedup']:.2f} x |"]) + "\n"
+
+
 def compile_table(data: dict[str, Any]) -> str:
     """Eager against torch.compile per training step (benchmarks/compile_cost.py)."""
-    return (
-        "\n".join(
-            [
-                f"| GHCBC training step, batch 8, {data['threads']} thread(s), {data['rounds']} alternating blocks "
-                f"of {data['steps_per_block']} steps | ms per step (median of blocks) |",
-                "|---|---|",
-                f"| eager | {data['eager_ms_per_step']:.0f} |",
-                f"| `torch.compile` (trunk and core network), after a first pass of "
-                f"{data['first_compiled_pass_s']:.0f} s | {data['compiled_ms_per_step']:.0f} |",
-                f"| speed-up | {data['speedup']:.2f} x |",
-            ]
-        )
-        + "\n"
+    compiled = f"`torch.compile` (trunk and core network), after a first pass of {data['first_compiled_pass_s']:.0f} s"
+    return block_cost_table(
+        data, [("eager", data["eager_ms_per_step"]), (compiled, data["compiled_ms_per_step"])]
     )
 
 
@@ -311,6 +312,20 @@ def curve_cell(r: dict[str, Any]) -> str:
     return ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
 
 
+def frozen_trunk_cost_table(data: dict[str, Any]) -> str:
+    """The full training step against one with a frozen trunk (benchmarks/frozen_trunk_cost.py)."""
+    return block_cost_table(
+        data,
+        [
+            ("trunk trained (forward + backward)", data["full_ms_per_step"]),
+            (
+                "trunk frozen (`--policy.freeze_backbone=true`: forward only)",
+                data["frozen_trunk_ms_per_step"],
+            ),
+        ],
+    )
+
+
 CAMERA_ARMS = {"wrist": "wrist only", "wrist_external": "wrist + external"}
 
 
@@ -370,6 +385,35 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
                 lo, hi = r["ci95_best"]
                 rows.append(
                     f"| {task} | {pol} | {arm} | {norm or 'preset'} | {r['train_steps']} | {curve} "
+                    f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
+                    f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
+                )
+    return "\n".join(rows) + "\n"
+
+
+FROZEN_TRUNK_RUN = re.compile(
+    r"results/frozen_trunk/(?P<run>[^/]+)_(?P<trunk>frozen|trained)_steps\d+/summary\.json$"
+)
+
+
+def frozen_trunk_table(summaries: dict[str, Any]) -> str:
+    """Issue 33 item 1, one row per second stage of experiments/sweeps/frozen_trunk.sh: the stage-1
+    run it starts from, whether its trunk trains, its validation curve (steps counted from the
+    stage's own start), its best checkpoint with the Wilson interval and its training hours."""
+    rows = [
+        "| task | from stage 1 | trunk | steps | validation % by step (20 episodes each) "
+        "| best % (95 % CI) @ step | train h |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for path, data in sorted(summaries.items()):
+        if not (m := FROZEN_TRUNK_RUN.match(path)):
+            continue
+        for task, entries in data.items():
+            for r in entries.values():  # the stage trains GHCBC only
+                lo, hi = r["ci95_best"]
+                stage1 = m["run"].removeprefix(f"{task}_")
+                rows.append(
+                    f"| {task} | {stage1} | {m['trunk']} | {r['train_steps']} | {curve_cell(r)} "
                     f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
                     f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
                 )
@@ -498,6 +542,8 @@ TABLES = {
         Table("record_speed", "results/record_speed.json", record_speed_table),
         Table("train_throughput", "results/train_throughput.json", throughput_table),
         Table("compile_cost", "results/compile_cost.json", compile_table),
+        Table("frozen_trunk_cost", "results/frozen_trunk_cost.json", frozen_trunk_cost_table),
+        Table("frozen_trunk", "results/frozen_trunk/*/summary.json", frozen_trunk_table),
         Table("quickstart", "results/quickstart/run_*-*-*[0-9].json", quickstart_table),
         Table("quickstart_attempts", "results/quickstart/attempts.json", quickstart_attempts_table),
         Table("test_times", "results/test_times.json", test_times_table),

@@ -176,3 +176,23 @@ def test_lerobot_train_steps_the_weight_average_and_a_resume_goes_on(demos: Path
     cfg = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
     _cli("lerobot-train", f"--config_path={cfg}", "--resume=true", "--steps=5")
     assert int(weights()["ema_model.n_averaged"]) == 5
+
+
+def test_a_second_stage_with_a_frozen_trunk_starts_from_a_checkpoint(demos: Path, tmp_path: Path) -> None:
+    """--policy.path=<checkpoint> --policy.freeze_backbone=true through lerobot-train: the second
+    stage keeps the first stage's trunk weight for weight and trains the layers after it."""
+    from safetensors.torch import load_file
+
+    first = tmp_path / "stage1"
+    _cli("lerobot-train", *_train_args(demos, first, steps=3, save_freq=3))
+    model = first / "checkpoints" / "last" / "pretrained_model"
+    second = tmp_path / "stage2"
+    args = [a for a in _train_args(demos, second, steps=3, save_freq=3) if not a.startswith("--policy.")]
+    _cli("lerobot-train", f"--policy.path={model}", "--policy.freeze_backbone=true", "--policy.device=cpu",
+         "--policy.push_to_hub=false", *args)  # fmt: skip
+    stage2 = second / "checkpoints" / "last" / "pretrained_model"
+    assert json.loads((stage2 / "config.json").read_text())["freeze_backbone"] is True
+    before, after = load_file(model / "model.safetensors"), load_file(stage2 / "model.safetensors")
+    trunk = [k for k in before if k.startswith("model.backbone.")]
+    assert trunk and all(after[k].equal(before[k]) for k in trunk)
+    assert not after["model.action_head.weight"].equal(before["model.action_head.weight"])

@@ -157,6 +157,16 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "dataset.image_transforms.enable=true); an experiment, so it needs its own --runs-dir and --results-dir",
     )
     absolute = lambda s: Path(s).resolve()  # noqa: E731  (rel() and summary.json need absolute paths)
+    p.add_argument(
+        "--init-from",
+        type=absolute,
+        default=None,
+        metavar="CHECKPOINT",
+        help="train: start each run from this checkpoint's config and weights (a pretrained_model "
+        "folder) with a fresh optimiser and schedule, through lerobot-train --policy.path; with "
+        "--policy-flag freeze_backbone=true, the second stage of a two-stage recipe. An experiment, "
+        "so it needs its own --runs-dir and --results-dir",
+    )
     p.add_argument("--data-dir", type=absolute, default=REPO / "data")
     p.add_argument("--runs-dir", type=absolute, default=REPO / "outputs" / "reproduce")
     p.add_argument("--results-dir", type=absolute, default=REPO / "results")
@@ -219,7 +229,19 @@ def parse_args(argv: list[str] | None = None) -> Args:
                 f"--cameras {ns.cameras} needs its own --data-dir (data/ holds the wrist-only demos), "
                 "e.g. --data-dir data/cameras"
             )
+    if ns.init_from is not None:
+        if not (ns.init_from / "config.json").is_file() or not (ns.init_from / "model.safetensors").is_file():
+            p.error(
+                f"--init-from {ns.init_from}: not a checkpoint (no config.json and model.safetensors); "
+                "give a pretrained_model folder, e.g. outputs/<run>/checkpoints/006000/pretrained_model"
+            )
+        if len(ns.policies) != 1:
+            p.error(
+                f"--init-from starts every run from one checkpoint: give the one policy it is, e.g. "
+                f"--policies ghcbc, not --policies {' '.join(ns.policies)}"
+            )
     experiment = [
+        *([f"--init-from {ns.init_from}"] if ns.init_from is not None else []),
         *(f"--policy-flag {kv!r}" for kv in ns.policy_flag),
         *(f"--train-flag {kv!r}" for kv in ns.train_flag),
     ]

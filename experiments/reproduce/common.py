@@ -75,6 +75,7 @@ class Args:
     eval_jobs: int
     policy_flag: list[str]
     train_flag: list[str]
+    init_from: Path | None
     data_dir: Path
     runs_dir: Path
     results_dir: Path

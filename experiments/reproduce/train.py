@@ -31,6 +31,8 @@ from lerobot_ghcbc.presets import as_cli_flags, matching_schedule_flags
 
 
 def policy_flags(a: Args, pol: str) -> list[str]:
+    if a.init_from is not None:  # LeRobot's fine-tuning path: the checkpoint's config and weights
+        return [f"--policy.path={a.init_from}", *(f"--policy.{kv}" for kv in a.policy_flag)]
     ghcbc_preset, act_preset = presets_for(a.preset)
     if pol == "act":  # with GHCBC's optimiser and schedule: ACT's preset keeps the rate constant
         flags = ["--policy.type=act", *as_cli_flags(act_preset), *matching_schedule_flags(ghcbc_preset)]

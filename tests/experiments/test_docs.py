@@ -208,6 +208,29 @@ def test_augmentation_table_names_each_arm_its_trunk_norm_and_its_best_validatio
     ]
 
 
+def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_trains() -> None:
+    def entry(curve: list[float], hours: float) -> dict[str, Any]:
+        points = [{"step": 1200 * (i + 1), "pc_success": pc} for i, pc in enumerate(curve)]
+        points[-1]["train_hours"] = hours
+        return {"curve": points, "best": max(curve), "best_step": 1200 * (curve.index(max(curve)) + 1),
+                "ci95_best": [20.0, 60.0], "train_steps": 2400}  # fmt: skip
+
+    summaries = {
+        "results/frozen_trunk/basketball_none6000_frozen_steps2400/summary.json": {
+            "basketball": {"ghcbc": entry([40.0, 35.0], 0.4)}
+        },
+        "results/frozen_trunk/push_button_a_b_trained_steps2400/summary.json": {
+            "push_button": {"ghcbc": entry([5.0, 10.0], 0.9)}
+        },
+        "results/augmentation/basketball_none/summary.json": {"basketball": {"ghcbc": entry([0.0], 1.0)}},
+    }
+    rows = docs.frozen_trunk_table(summaries).splitlines()[2:]
+    assert rows == [
+        "| basketball | none6000 | frozen | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 | 0.40 |",
+        "| push_button | a_b | trained | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 | 0.90 |",
+    ]
+
+
 def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_reused_phases() -> None:
     def report(date: str, train: int, record: int = 30) -> dict[str, Any]:
         return {"date": date, "cpu_cores": 2, "demos": 50, "steps": 1000, "pc_success": 95.0, "n_episodes": 20,

@@ -376,6 +376,35 @@ def test_train_flags_end_the_command_in_their_own_directories(
         assert message in capsys.readouterr().err
 
 
+def test_init_from_starts_from_a_checkpoint_through_lerobots_fine_tuning_path(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    ckpt = tmp_path / "stage1" / "pretrained_model"
+    ckpt.mkdir(parents=True)
+    dirs = ["--runs-dir", str(tmp_path / "runs"), "--results-dir", str(tmp_path / "results")]
+    base = ["train", "--tasks", "basketball", "--policies", "ghcbc", "--dry-run", *FAST]
+    stage2 = [*base, "--init-from", str(ckpt), "--policy-flag", "freeze_backbone=true"]
+    with pytest.raises(SystemExit):
+        cli.parse_args([*stage2, *dirs])
+    assert f"--init-from {ckpt}: not a checkpoint" in capsys.readouterr().err
+    (ckpt / "config.json").write_text("{}")
+    (ckpt / "model.safetensors").write_bytes(b"")
+    for argv, message in (
+        ([*stage2, *dirs, "--policies", "ghcbc", "row1"], "from one checkpoint"),
+        (stage2, f"--init-from {ckpt} needs its own --runs-dir"),  # never the headline runs
+    ):
+        with pytest.raises(SystemExit):
+            cli.parse_args(argv)
+        assert message in capsys.readouterr().err
+    cli.main([*stage2, *dirs])
+    (cmd,) = _commands(capsys)
+    # LeRobot refuses --policy.type beside --policy.path: the checkpoint's config names the policy
+    # and its preset; the experiment's flags override it.
+    assert "--policy.type" not in cmd and "--policy.dim_model" not in cmd
+    assert f"--policy.path={ckpt} --policy.freeze_backbone=true" in cmd
+    assert f"--output_dir={tmp_path / 'runs'}/basketball/ghcbc" in cmd
+
+
 def test_train_resumes_on_this_machines_device(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     _fake_run(tmp_path, "sort", "ghcbc", {500: 1}, 500)
     argv = ["train", "--tasks", "sort", "--policies", "ghcbc", "--steps", "5000", "--dry-run"]

@@ -140,6 +140,11 @@ class GHCBCConfig(PreTrainedConfig):
         optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
         scheduler: "constant" ([code], ACT) or "cosine" (LeRobot's cosine decay with warmup over
             the run, to a tenth of the learning rate).
+        freeze_backbone: False (default) trains the vision trunk with the rest; True keeps its
+            weights as loaded and sends no gradient through it (its forward is all it costs), while
+            the 1x1 input projection and everything after it train: the second stage of a
+            two-stage recipe, started from a checkpoint with
+            ``lerobot-train --policy.path=<checkpoint>/pretrained_model --policy.freeze_backbone=true``.
         ema_decay: 0 (default, [code]) or the decay in (0, 1) of an exponential moving average of
             the weights, updated after every optimiser step and used for inference (the raw
             weights keep training; a checkpoint holds both). On 400-step push_button runs it
@@ -207,6 +212,7 @@ class GHCBCConfig(PreTrainedConfig):
     optimizer_weight_decay: float = 1e-4
     optimizer_lr_backbone: float = 1e-5
     scheduler: str = "constant"
+    freeze_backbone: bool = False
     ema_decay: float = 0.0
 
     @config_errors("policy", aliases=THRESHOLD_FIELDS)

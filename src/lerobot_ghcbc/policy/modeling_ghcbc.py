@@ -126,6 +126,8 @@ class GHCBCPolicy(PreTrainedPolicy):
         rest = [
             p for n, p in self.named_parameters() if not n.startswith("model.backbone") and p.requires_grad
         ]
+        if not backbone:  # freeze_backbone: no group of its own rather than an empty one
+            return [{"params": rest}]
         return [{"params": rest}, {"params": backbone, "lr": self.config.optimizer_lr_backbone}]
 
     def update(self) -> None:
@@ -292,6 +294,8 @@ class GHCBC(nn.Module):
         self.backbone = build_backbone(
             config.vision_backbone, config.pretrained_backbone_weights, config.backbone_norm
         )
+        if config.freeze_backbone:
+            self.backbone.requires_grad_(False)
         self.vision_input_proj = nn.Conv2d(self.backbone.out_channels, dim, kernel_size=1)  # 1280 -> 512
         self.vision_pos_embed = ACTSinusoidalPositionEmbedding2d(dim // 2)
         self._pos_cache: Tensor | None = None
@@ -359,7 +363,9 @@ class GHCBC(nn.Module):
     def encode_frames(self, images: Tensor) -> tuple[Tensor, Tensor, Tensor]:
         """Frames (N, 3, H, W) -> vision tokens (N, h w, D), their 2-D sine embedding (1, h w, D)
         and the pooled feature (N, D) = mean over the h w tokens (the history's per-frame vector)."""
-        feature_map = self.backbone(images)  # (N, C, h, w)
+        # A frozen trunk builds no graph: its backward, about 2/3 of its cost, is never run.
+        with torch.set_grad_enabled(torch.is_grad_enabled() and not self.config.freeze_backbone):
+            feature_map = self.backbone(images)  # (N, C, h, w)
         tokens = self.vision_input_proj(feature_map).flatten(2).transpose(1, 2)  # (N, h w, D)
         return tokens, self._vision_pos(feature_map), tokens.mean(dim=1)
 

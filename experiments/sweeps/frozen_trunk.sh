@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Issue 33 item 1, the frozen-trunk second stage: does a stage that trains everything but the vision
+# trunk buy learning per CPU-hour? A step with a frozen trunk skips the trunk's backward
+# (benchmarks/frozen_trunk_cost.py times it); what the stage learns is measured here. It starts from
+# a trained GHCBC checkpoint FROM (its trunk, its weights) with a fresh optimiser and cosine over
+# STEPS, through LeRobot's own fine-tuning path (--policy.path plus --policy.freeze_backbone=true),
+# in its own directories, and scores every checkpoint on the validation seeds only.
+#   TASK=basketball FROM=outputs/<run>/checkpoints/006000/pretrained_model TAG=none6000 STEPS=6000 \
+#       bash experiments/sweeps/frozen_trunk.sh
+# FREEZE=false continues FROM the same way with the trunk training (the control at equal steps).
+# SEEDS, EVAL_JOBS and EVAL_STEPS as in augmentation.sh. Every stage resumes or skips what exists.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+TASK="${TASK:-basketball}"
+STEPS="${STEPS:-6000}"
+SEEDS="${SEEDS:-1000}"
+EVAL_JOBS="${EVAL_JOBS:-1}"
+FREEZE="${FREEZE:-true}"
+STAGES="${STAGES:-train evaluate collect}"
+FROM="${FROM:-}"
+TAG="${TAG:-}"
+[ -f "$FROM/model.safetensors" ] && [ -f "$FROM/config.json" ] || {
+  echo "frozen_trunk.sh: FROM=${FROM:-<unset>} is not a GHCBC checkpoint (a pretrained_model folder with config.json and model.safetensors); set FROM=outputs/<run>/checkpoints/<step>/pretrained_model" >&2; exit 2; }
+[[ "$TAG" =~ ^[A-Za-z0-9._-]+$ ]] || {
+  echo "frozen_trunk.sh: TAG=${TAG:-<unset>} must name the stage-1 run in letters, digits, '.', '_' or '-' (e.g. TAG=none6000); it names the directories" >&2; exit 2; }
+case "$FREEZE" in
+  true) ARM=frozen ;;
+  false) ARM=trained ;;
+  *) echo "frozen_trunk.sh: FREEZE=$FREEZE is not true or false; set FREEZE=true (the frozen stage) or false (its control)" >&2; exit 2 ;;
+esac
+DIR="frozen_trunk/${TASK}_${TAG}_${ARM}_steps$STEPS"
+export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
+PY="${PYTHON:-.venv/bin/python}"
+RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --train-seeds $SEEDS --eval-jobs "$EVAL_JOBS"
+     --confirm-episodes 0 --runs-dir "outputs/$DIR" --results-dir "results/$DIR"
+     --init-from "$FROM" --policy-flag "freeze_backbone=$FREEZE")
+[ -z "${EVAL_STEPS:-}" ] || RUN+=(--eval-steps $EVAL_STEPS)
+for stage in $STAGES; do
+  case "$stage" in
+    test) echo "frozen_trunk.sh: these runs choose a recipe on validation seeds; test the chosen recipe with the driver" >&2; exit 2 ;;
+    *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
+  esac
+done

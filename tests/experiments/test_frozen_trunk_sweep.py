@@ -1,0 +1,73 @@
+"""experiments/sweeps/frozen_trunk.sh's own logic (no training): what it hands the driver, and the
+one-line refusals of bad input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tests.experiments.sweep_helpers import run_sweep
+
+
+@pytest.fixture
+def checkpoint(tmp_path: Path) -> Path:
+    ckpt = tmp_path / "stage1" / "checkpoints" / "006000" / "pretrained_model"
+    ckpt.mkdir(parents=True)
+    (ckpt / "config.json").write_text("{}")
+    (ckpt / "model.safetensors").write_bytes(b"")
+    return ckpt
+
+
+def test_the_frozen_stage_starts_from_the_checkpoint_in_its_own_directories(
+    tmp_path: Path, checkpoint: Path
+) -> None:
+    done, calls = run_sweep(
+        "frozen_trunk.sh",
+        tmp_path,
+        FROM=str(checkpoint),
+        TAG="none6000",
+        STEPS="3000",
+        EVAL_STEPS="1200 3000",
+    )
+    assert done.returncode == 0, done.stderr
+    assert [c[2] for c in calls] == ["train", "evaluate", "collect"]
+    for call in calls:
+        assert call[call.index("--init-from") + 1] == str(checkpoint)
+        assert call[call.index("--policy-flag") + 1] == "freeze_backbone=true"
+        assert (
+            call[call.index("--runs-dir") + 1] == "outputs/frozen_trunk/basketball_none6000_frozen_steps3000"
+        )
+        assert (
+            call[call.index("--results-dir") + 1]
+            == "results/frozen_trunk/basketball_none6000_frozen_steps3000"
+        )
+        assert call[call.index("--confirm-episodes") + 1] == "0"  # validation seeds only
+        assert call[call.index("--steps") + 1] == "3000"
+        assert call[call.index("--eval-steps") + 1 :][:2] == ["1200", "3000"]
+
+
+def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, checkpoint: Path) -> None:
+    done, calls = run_sweep(
+        "frozen_trunk.sh", tmp_path, FROM=str(checkpoint), TAG="none6000", FREEZE="false", STAGES="train"
+    )
+    assert done.returncode == 0, done.stderr
+    (call,) = calls
+    assert call[call.index("--policy-flag") + 1] == "freeze_backbone=false"
+    assert call[call.index("--runs-dir") + 1] == "outputs/frozen_trunk/basketball_none6000_trained_steps6000"
+
+
+@pytest.mark.parametrize(
+    "env, message",
+    [
+        ({"FROM": "", "TAG": "x"}, "FROM=<unset> is not a GHCBC checkpoint"),
+        ({"FROM": "/nowhere", "TAG": "x"}, "FROM=/nowhere is not a GHCBC checkpoint"),
+        ({"TAG": "a b"}, "TAG=a b must name the stage-1 run"),
+        ({"TAG": "x", "FREEZE": "yes"}, "FREEZE=yes is not true or false"),
+        ({"TAG": "x", "STAGES": "test"}, "test the chosen recipe with the driver"),
+    ],
+)
+def test_bad_input_is_refused_in_one_line(tmp_path: Path, checkpoint: Path, env: dict, message: str) -> None:
+    done, calls = run_sweep("frozen_trunk.sh", tmp_path, **{"FROM": str(checkpoint), **env})
+    assert done.returncode == 2 and calls == []
+    assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
