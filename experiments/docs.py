@@ -307,6 +307,14 @@ def seeds_table(summary: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def steps_cell(r: dict[str, Any]) -> str:
+    """Steps trained, and the run's budget (`--steps` of its driver command) while it is short of it."""
+    budget = re.search(r"--steps[ =](\d+)", r.get("command", "") + " " + r.get("reproduce", ""))
+    if budget and int(budget[1]) > r["train_steps"]:
+        return f"{r['train_steps']} of {budget[1]} (unfinished)"
+    return str(r["train_steps"])
+
+
 def curve_cell(r: dict[str, Any]) -> str:
     """A run's validation curve in one cell: "step: %, step: %, ..."."""
     return ", ".join(f"{p['step']}: {p['pc_success']:.0f}" for p in r["curve"])
@@ -384,7 +392,7 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
                 curve = curve_cell(r)
                 lo, hi = r["ci95_best"]
                 rows.append(
-                    f"| {task} | {pol} | {arm} | {norm or 'preset'} | {r['train_steps']} | {curve} "
+                    f"| {task} | {pol} | {arm} | {norm or 'preset'} | {steps_cell(r)} | {curve} "
                     f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
                     f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
                 )
