@@ -17,9 +17,11 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 
 pytest.importorskip("mujoco")
 
+from lerobot_ghcbc.constants import ANNOTATION_KEYS, OBS_EE_POSE, OBS_STATE, STEPS_SINCE_TOGGLE
 from lerobot_ghcbc.envs.outcomes import FAILURE_CATEGORIES, SUCCESS
 from lerobot_ghcbc.envs.sawyer_env import STEP_LIMITS
 from lerobot_ghcbc.evaluation.failures import read_outcomes
@@ -196,3 +198,24 @@ def test_a_second_stage_with_a_frozen_trunk_starts_from_a_checkpoint(demos: Path
     trunk = [k for k in before if k.startswith("model.backbone.")]
     assert trunk and all(after[k].equal(before[k]) for k in trunk)
     assert not after["model.action_head.weight"].equal(before["model.action_head.weight"])
+    # LeRobot rebuilt stage 2's preprocessor with the dataset's statistics for every feature: it
+    # still normalises poses, references and the counter exactly as stage 1's (docs/policy.md).
+    one, two = _preprocessed(model, demos), _preprocessed(stage2, demos)
+    for key in (*ANNOTATION_KEYS, OBS_STATE, OBS_EE_POSE):
+        assert torch.equal(two[key], one[key]), key
+    assert torch.equal(one[STEPS_SINCE_TOGGLE], _preprocessed(None, demos)[STEPS_SINCE_TOGGLE])  # a count
+
+
+def _preprocessed(checkpoint: Path | None, demos: Path) -> dict:
+    """A training frame of the demos through `checkpoint`'s saved preprocessor (None: the raw frame)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from lerobot.policies.factory import make_pre_post_processors
+
+    from lerobot_policy_ghcbc import GHCBCConfig  # what LeRobot's plugin discovery imports: the steps too
+
+    frame = LeRobotDataset("local/e2e", root=demos, video_backend="pyav")[40]
+    batch = {k: v.unsqueeze(0) for k, v in frame.items() if k.startswith("observation.") and v.dim() < 3}
+    if checkpoint is None:
+        return batch
+    pre, _ = make_pre_post_processors(GHCBCConfig.from_pretrained(checkpoint), pretrained_path=str(checkpoint))
+    return pre(batch)

@@ -14,7 +14,7 @@ from typing import Any
 import lerobot_ghcbc.envs  # noqa: F401  (registers the env config and the gym ids)
 
 __all__ = ["GHCBCConfig", "__version__"]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 
 def __getattr__(name: str) -> Any:

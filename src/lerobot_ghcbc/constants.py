@@ -12,9 +12,9 @@ OBS_WRIST_IMAGE = f"{OBS_IMAGES}.{WRIST_CAMERA}"
 
 # Per-frame GHCBC annotations written by the recorder / `lerobot-ghcbc-annotate`. They are
 # `observation.*` features so that LeRobot's stock batch <-> transition converters carry them to
-# the processors; LeRobot therefore also lists them among a policy's input features, normalises
-# them and, with an observation window, loads them windowed: `lerobot_ghcbc.policy` reads them as
-# annotations (current frame, references normalised with their pose's statistics), never as inputs.
+# the processors; LeRobot therefore also lists them among a policy's input features and, with an
+# observation window, loads them windowed: `lerobot_ghcbc.policy` reads them as annotations (current
+# frame, references normalised with their pose's statistics, the counter never), never as inputs.
 OBS_GHCBC = "observation.ghcbc"
 REFERENCE_STATE = f"{OBS_GHCBC}.reference_state"  # a_ref: joint pose at the last gripper toggle
 REFERENCE_EE_POSE = f"{OBS_GHCBC}.reference_ee_pose"  # p_ref: EE pose at the last gripper toggle

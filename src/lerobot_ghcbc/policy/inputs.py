@@ -123,6 +123,7 @@ def training_inputs(
     # (B,), (B, 1), or windowed (B, k+1) in exact mode: the last entry is the current frame's.
     steps = batch[config.steps_since_toggle_key]
     steps_since_toggle = steps.reshape(steps.shape[0], -1)[:, -1]  # (B,)
+    _check_is_count(config.steps_since_toggle_key, steps_since_toggle)
     valid = history_valid_mask(steps_since_toggle, history_is_pad, k)  # (B, k)
     inputs["history_valid"] = valid
     inputs["history_actions"] = actions[:, :k] * valid.unsqueeze(-1)  # (B, k, A)
@@ -191,6 +192,18 @@ def _current(pose: Tensor | None, windowed: bool) -> Tensor | None:
     if pose is None or not windowed:
         return pose
     return pose[:, -1]
+
+
+def _check_is_count(key: str, steps: Tensor) -> None:
+    """The history mask needs t − tau − 1 as a count; a normalised one would mask the wrong slots
+    in training and not at inference (which counts online), so it is refused, not rounded."""
+    bad = steps[(steps < 0) | (steps != steps.round())]
+    if bad.numel():
+        raise ValueError(
+            f"{key} holds {bad[0].item():.3f}, not a count: the preprocessor normalised it, as LeRobot's "
+            "fine-tuning (--policy.path) does with a GHCBC checkpoint saved before lerobot-ghcbc 0.2.0; convert "
+            "it with `python -m lerobot_ghcbc.policy.upgrade_checkpoint CKPT --output NEW` and fine-tune from NEW"
+        )
 
 
 def _current_annotation(annotation: Tensor | None) -> Tensor | None:

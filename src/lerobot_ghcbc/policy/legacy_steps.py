@@ -2,11 +2,12 @@
 
 Until the annotations became ``observation.ghcbc.*`` features, a GHCBC preprocessor ended with
 ``ghcbc_reference_normalizer``: a ``NormalizerProcessorStep`` that normalised the reference poses
-carried as complementary data. Today's pipelines normalise them in LeRobot's own normaliser
+carried as complementary data. Today's pipelines normalise them with LeRobot's own normaliser
 (:mod:`lerobot_ghcbc.policy.processor_ghcbc`), and inference never receives references (the policy
 computes them online), so the old step is a pass-through: it keeps its saved configuration and
 statistics (``from_pretrained`` loads both) and changes nothing. Resuming such a checkpoint's
-training is refused: its saved pipeline would hand the references on unnormalised.
+training is refused: its saved pipeline would hand the references on unnormalised;
+:mod:`lerobot_ghcbc.policy.upgrade_checkpoint` converts it for fine-tuning.
 """
 
 from dataclasses import dataclass
@@ -30,7 +31,8 @@ class ReferencePoseNormalizerStep(NormalizerProcessorStep):
             raise ValueError(
                 "this checkpoint's preprocessor was saved before the GHCBC annotations became "
                 f"{list(ANNOTATION_KEYS)}; it cannot normalise them, so its training cannot be resumed "
-                "with this version: start a new run (evaluating and deploying it still work)."
+                "with this version: start a new run, or fine-tune a converted copy (python -m "
+                "lerobot_ghcbc.policy.upgrade_checkpoint CKPT --output NEW); evaluating and deploying it still work."
             )
         return transition
 

@@ -1,36 +1,110 @@
-"""Pre/post-processing pipelines of GHCBC: LeRobot's default steps, with the statistics that make
-the reference poses comparable to the poses they are subtracted from."""
+"""Pre/post-processing pipelines of GHCBC: LeRobot's default steps, arranged so that the reference
+poses are normalised exactly as the poses they are subtracted from, whatever statistics LeRobot
+hands the normaliser (a fresh run's, or a fine-tuning run's ``dataset.meta.stats`` override)."""
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import torch
-from lerobot.processor import PolicyAction, PolicyProcessorPipeline
+from lerobot.configs.types import PipelineFeatureType, PolicyFeature
+from lerobot.processor import (
+    EnvTransition,
+    PolicyAction,
+    PolicyProcessorPipeline,
+    ProcessorStep,
+    ProcessorStepRegistry,
+    TransitionKey,
+)
 from lerobot.processor.factory import make_default_policy_processor_steps, make_policy_processor_pipelines
 
 from lerobot_ghcbc.policy import legacy_steps  # noqa: F401  (old checkpoints' pipelines name its step)
-from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
+from lerobot_ghcbc.policy.configuration_ghcbc import ANNOTATION_FIELDS, GHCBCConfig
+
+STACK_REFERENCES = "ghcbc_stack_references"
+SPLIT_REFERENCES = "ghcbc_split_references"
+_STACKED = "ghcbc.stacked_references"  # complementary-data key: the references stacked on their pose
 
 
-def annotation_stats(
-    config: GHCBCConfig, dataset_stats: dict[str, dict[str, Any]] | None
-) -> dict[str, dict[str, Any]] | None:
-    """``dataset_stats`` with each reference annotation carrying the statistics of its pose
-    (a_ref those of a_t, p_ref those of p_t) instead of its own, and no statistics for the
-    steps-since-toggle counter (LeRobot's normaliser leaves a key without statistics as it is).
+def _identity_features(
+    features: dict[PipelineFeatureType, dict[str, PolicyFeature]],
+) -> dict[PipelineFeatureType, dict[str, PolicyFeature]]:
+    return features
 
-    Δa_t = a_t − a_ref is then a difference of identically normalised vectors, i.e. the raw
-    difference divided by a_t's std. The references' own statistics (LeRobot computes them for
-    every feature) would not give that.
-    """
-    if dataset_stats is None:
-        return None
-    stats = {key: value for key, value in dataset_stats.items() if key != config.steps_since_toggle_key}
-    for reference, (pose, _) in config.reference_features().items():
-        if pose in dataset_stats:
-            stats[reference] = dataset_stats[pose]
-        else:
-            stats.pop(reference, None)
-    return stats
+
+@dataclass
+@ProcessorStepRegistry.register(name=STACK_REFERENCES)
+class StackReferencesStep(ProcessorStep):
+    """Before the normaliser: stack each reference under its pose's key, ``p_t -> [p_t; p_ref]``
+    (rows of the pose's last dim, any leading shapes), so that the normaliser applies a_t's
+    statistics to a_ref and p_t's to p_ref. Δa_t = a_t − a_ref is then a difference of identically normalised vectors. Inference
+    batches carry no references (the policy computes them online) and pass unchanged."""
+
+    pairs: dict[str, str] = field(default_factory=dict)  # reference key -> pose key
+
+    def __call__(self, transition: EnvTransition) -> EnvTransition:
+        observation = dict(transition.get(TransitionKey.OBSERVATION) or {})
+        stacked = {}  # reference -> (pose shape, reference shape)
+        for reference, pose in self.pairs.items():
+            if reference in observation and pose in observation:
+                current, ref = torch.as_tensor(observation[pose]), torch.as_tensor(observation.pop(reference))
+                if current.shape[-1:] != ref.shape[-1:]:
+                    raise ValueError(
+                        f"{reference} has shape {tuple(ref.shape)} but {pose} has {tuple(current.shape)}; "
+                        "a reference pose must have its pose's size (re-annotate the dataset with lerobot-ghcbc-annotate)"
+                    )
+                rows = [
+                    current.reshape(-1, current.shape[-1]),
+                    ref.to(current.dtype).reshape(-1, ref.shape[-1]),
+                ]
+                observation[pose] = torch.cat(rows)
+                stacked[reference] = (current.shape, ref.shape)
+        if not stacked:
+            return transition
+        complementary = {**(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {}), _STACKED: stacked}
+        return {
+            **transition,
+            TransitionKey.OBSERVATION: observation,
+            TransitionKey.COMPLEMENTARY_DATA: complementary,
+        }
+
+    def get_config(self) -> dict[str, Any]:
+        return {"pairs": dict(self.pairs)}
+
+    transform_features = staticmethod(_identity_features)
+
+
+@dataclass
+@ProcessorStepRegistry.register(name=SPLIT_REFERENCES)
+class SplitReferencesStep(ProcessorStep):
+    """After the normaliser: undo :class:`StackReferencesStep`, ``[p_t, p_ref] -> p_t, p_ref``."""
+
+    pairs: dict[str, str] = field(default_factory=dict)  # reference key -> pose key
+
+    def __call__(self, transition: EnvTransition) -> EnvTransition:
+        complementary = dict(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {})
+        stacked = complementary.pop(_STACKED, None)
+        if not stacked:
+            return transition
+        observation = dict(transition[TransitionKey.OBSERVATION])
+        for reference, (pose_shape, reference_shape) in stacked.items():
+            pose = self.pairs[reference]
+            current, ref = observation[pose].split(
+                [pose_shape.numel() // pose_shape[-1], reference_shape.numel() // reference_shape[-1]]
+            )
+            observation[pose], observation[reference] = (
+                current.reshape(pose_shape),
+                ref.reshape(reference_shape),
+            )
+        return {
+            **transition,
+            TransitionKey.OBSERVATION: observation,
+            TransitionKey.COMPLEMENTARY_DATA: complementary,
+        }
+
+    def get_config(self) -> dict[str, Any]:
+        return {"pairs": dict(self.pairs)}
+
+    transform_features = staticmethod(_identity_features)
 
 
 def make_ghcbc_pre_post_processors(
@@ -41,17 +115,29 @@ def make_ghcbc_pre_post_processors(
     PolicyProcessorPipeline[dict[str, Any], dict[str, Any]],
     PolicyProcessorPipeline[PolicyAction, PolicyAction],
 ]:
-    """rename -> batch dim -> device -> normalise (inputs, references, actions); and unnormalise
-    -> cpu. The statistics are saved with the pipelines. The policy therefore sees Δ = normalised
-    pose − normalised reference, and its action history lives in the same normalised space as the
-    dataset actions. The references are normalised whether or not ``input_features`` lists them
-    (LeRobot lists every ``observation.*`` feature of the dataset; a hand-built config may not)."""
-    steps = make_default_policy_processor_steps(
-        config, annotation_stats(config, dataset_stats), normalizer_device=config.device
-    )
-    references = {key: feature for key, (_, feature) in config.reference_features().items()}
-    steps.normalize.features = {**references, **steps.normalize.features}
+    """rename -> batch dim -> device -> stack references -> normalise -> split references; and
+    unnormalise -> cpu. The statistics are saved with the pipelines.
+
+    The normaliser is LeRobot's, told which observations it normalises (``normalize_observation_keys``,
+    saved with it): every input but the annotations. LeRobot lists the annotations among the inputs
+    and, when it fine-tunes a checkpoint (``--policy.path``), replaces the saved statistics with the
+    dataset's for every feature; the annotations are therefore left to the two GHCBC steps, which
+    normalise a reference with its pose's statistics and leave the steps-since-toggle counter a
+    count, so a fine-tuned policy sees what its inference sees."""
+    steps = make_default_policy_processor_steps(config, dataset_stats, normalizer_device=config.device)
+    pairs = {reference: pose for reference, (pose, _) in config.reference_features().items()}
+    annotations = {getattr(config, name) for name in ANNOTATION_FIELDS}
+    steps.normalize.normalize_observation_keys = {
+        key for key in config.input_features if key not in annotations
+    }
     return make_policy_processor_pipelines(
-        input_steps=[steps.rename_observations, steps.add_batch_dim, steps.to_device, steps.normalize],
+        input_steps=[
+            steps.rename_observations,
+            steps.add_batch_dim,
+            steps.to_device,
+            StackReferencesStep(pairs),
+            steps.normalize,
+            SplitReferencesStep(pairs),
+        ],
         output_steps=[steps.unnormalize, steps.to_cpu],
     )
