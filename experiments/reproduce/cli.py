@@ -235,6 +235,14 @@ def parse_args(argv: list[str] | None = None) -> Args:
                 f"--init-from {ns.init_from}: not a checkpoint (no config.json and model.safetensors); "
                 "give a pretrained_model folder, e.g. outputs/<run>/checkpoints/006000/pretrained_model"
             )
+        from lerobot_ghcbc.policy.upgrade_checkpoint import PREPROCESSOR, is_current
+
+        if (ns.init_from / PREPROCESSOR).is_file() and not is_current(ns.init_from):
+            p.error(
+                f"--init-from {ns.init_from} was saved before lerobot-ghcbc 0.2.0, and LeRobot cannot fine-tune "
+                f"it; convert a copy with `python -m lerobot_ghcbc.policy.upgrade_checkpoint {ns.init_from} "
+                "--output NEW` and pass --init-from NEW"
+            )
         if len(ns.policies) != 1:
             p.error(
                 f"--init-from starts every run from one checkpoint: give the one policy it is, e.g. "

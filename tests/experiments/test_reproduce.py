@@ -389,8 +389,12 @@ def test_init_from_starts_from_a_checkpoint_through_lerobots_fine_tuning_path(
     assert f"--init-from {ckpt}: not a checkpoint" in capsys.readouterr().err
     (ckpt / "config.json").write_text("{}")
     (ckpt / "model.safetensors").write_bytes(b"")
+    old = tmp_path / "old" / "pretrained_model"
+    shutil.copytree(ckpt, old)
+    (old / "policy_preprocessor.json").write_text('{"steps": [{"registry_name": "normalizer_processor"}]}')
     for argv, message in (
         ([*stage2, *dirs, "--policies", "ghcbc", "row1"], "from one checkpoint"),
+        ([*base, *dirs, "--init-from", str(old)], "upgrade_checkpoint"),  # fine-tuned it would train wrong
         (stage2, f"--init-from {ckpt} needs its own --runs-dir"),  # never the headline runs
     ):
         with pytest.raises(SystemExit):
