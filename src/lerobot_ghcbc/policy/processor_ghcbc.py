@@ -25,21 +25,37 @@ SPLIT_REFERENCES = "ghcbc_split_references"
 _STACKED = "ghcbc.stacked_references"  # complementary-data key: the references stacked on their pose
 
 
-def _identity_features(
-    features: dict[PipelineFeatureType, dict[str, PolicyFeature]],
-) -> dict[PipelineFeatureType, dict[str, PolicyFeature]]:
-    return features
+@dataclass
+class _ReferencePairsStep(ProcessorStep):
+    """A step over the (reference, pose) pairs of the config; it changes no feature's shape."""
+
+    pairs: dict[str, str] = field(default_factory=dict)  # reference key -> pose key
+
+    def get_config(self) -> dict[str, Any]:
+        return {"pairs": dict(self.pairs)}
+
+    def transform_features(
+        self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]
+    ) -> dict[PipelineFeatureType, dict[str, PolicyFeature]]:
+        return features
+
+    @staticmethod
+    def _with(transition: EnvTransition, observation: dict, complementary: dict) -> EnvTransition:
+        return {
+            **transition,
+            TransitionKey.OBSERVATION: observation,
+            TransitionKey.COMPLEMENTARY_DATA: complementary,
+        }
 
 
 @dataclass
 @ProcessorStepRegistry.register(name=STACK_REFERENCES)
-class StackReferencesStep(ProcessorStep):
+class StackReferencesStep(_ReferencePairsStep):
     """Before the normaliser: stack each reference under its pose's key, ``p_t -> [p_t; p_ref]``
     (rows of the pose's last dim, any leading shapes), so that the normaliser applies a_t's
-    statistics to a_ref and p_t's to p_ref. Δa_t = a_t − a_ref is then a difference of identically normalised vectors. Inference
-    batches carry no references (the policy computes them online) and pass unchanged."""
-
-    pairs: dict[str, str] = field(default_factory=dict)  # reference key -> pose key
+    statistics to a_ref and p_t's to p_ref: Δa_t = a_t − a_ref is then a difference of identically
+    normalised vectors. Inference batches carry no references (the policy computes them online)
+    and pass unchanged."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
         observation = dict(transition.get(TransitionKey.OBSERVATION) or {})
@@ -61,24 +77,13 @@ class StackReferencesStep(ProcessorStep):
         if not stacked:
             return transition
         complementary = {**(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {}), _STACKED: stacked}
-        return {
-            **transition,
-            TransitionKey.OBSERVATION: observation,
-            TransitionKey.COMPLEMENTARY_DATA: complementary,
-        }
-
-    def get_config(self) -> dict[str, Any]:
-        return {"pairs": dict(self.pairs)}
-
-    transform_features = staticmethod(_identity_features)
+        return self._with(transition, observation, complementary)
 
 
 @dataclass
 @ProcessorStepRegistry.register(name=SPLIT_REFERENCES)
-class SplitReferencesStep(ProcessorStep):
-    """After the normaliser: undo :class:`StackReferencesStep`, ``[p_t, p_ref] -> p_t, p_ref``."""
-
-    pairs: dict[str, str] = field(default_factory=dict)  # reference key -> pose key
+class SplitReferencesStep(_ReferencePairsStep):
+    """After the normaliser: undo :class:`StackReferencesStep`, ``[p_t; p_ref] -> p_t, p_ref``."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
         complementary = dict(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {})
@@ -88,23 +93,13 @@ class SplitReferencesStep(ProcessorStep):
         observation = dict(transition[TransitionKey.OBSERVATION])
         for reference, (pose_shape, reference_shape) in stacked.items():
             pose = self.pairs[reference]
-            current, ref = observation[pose].split(
-                [pose_shape.numel() // pose_shape[-1], reference_shape.numel() // reference_shape[-1]]
-            )
+            rows = [pose_shape.numel() // pose_shape[-1], reference_shape.numel() // reference_shape[-1]]
+            current, ref = observation[pose].split(rows)
             observation[pose], observation[reference] = (
                 current.reshape(pose_shape),
                 ref.reshape(reference_shape),
             )
-        return {
-            **transition,
-            TransitionKey.OBSERVATION: observation,
-            TransitionKey.COMPLEMENTARY_DATA: complementary,
-        }
-
-    def get_config(self) -> dict[str, Any]:
-        return {"pairs": dict(self.pairs)}
-
-    transform_features = staticmethod(_identity_features)
+        return self._with(transition, observation, complementary)
 
 
 def make_ghcbc_pre_post_processors(
