@@ -421,7 +421,7 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
                 lo, hi = r["ci95_best"]
                 stage1 = m["run"].removeprefix(f"{task}_")
                 rows.append(
-                    f"| {task} | {stage1} | {m['trunk']} | {r['train_steps']} | {curve_cell(r)} "
+                    f"| {task} | {stage1} | {m['trunk']} | {steps_cell(r)} | {curve_cell(r)} "
                     f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
                     f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
                 )
