@@ -45,7 +45,9 @@ def upgrade(checkpoint: Path, output: Path) -> Path:
         raise UsageError(f"--output {output} already exists; choose a new folder (nothing is overwritten)")
     config = GHCBCConfig.from_pretrained(checkpoint)
     pre = PolicyProcessorPipeline.from_pretrained(checkpoint, config_filename=PREPROCESSOR)
-    stats = next(step.stats for step in pre.steps if type(step) is NormalizerProcessorStep)
+    stats = next((step.stats for step in pre.steps if type(step) is NormalizerProcessorStep), None)
+    if not stats:
+        raise UsageError(f"CKPT {checkpoint}: its {PREPROCESSOR} holds no normaliser statistics to convert")
     new_pre, new_post = make_ghcbc_pre_post_processors(config, stats)
     with atomic_output_dir(output, overwrite=False, flag="--output") as staging:
         staging.mkdir()
