@@ -131,6 +131,21 @@ def test_references_keep_windowed_shapes_and_inference_batches_pass_unchanged():
     torch.testing.assert_close(out[OBS_EE_POSE], normalised_as(stats, OBS_EE_POSE, batch[OBS_EE_POSE]))
 
 
+def test_a_state_that_is_the_ee_pose_normalises_both_references_with_its_statistics(tmp_path):
+    """Meta-World's layout: ``--policy.ee_pose_key=observation.state``, so one pose has two references."""
+    inputs = {k: v for k, v in annotated_config().input_features.items() if k != OBS_EE_POSE}
+    config, stats = tiny_config(input_features=inputs, ee_pose_key=OBS_STATE), dataset_stats()
+    pre, post = make_ghcbc_pre_post_processors(config, stats)
+    pre.save_pretrained(tmp_path), post.save_pretrained(tmp_path)
+    batch = {k: v for k, v in raw_batch().items() if k != OBS_EE_POSE}
+    for processor in (pre, finetune_processors(config, tmp_path, stats)[0]):
+        out = processor(dict(batch))
+        for key in (OBS_STATE, REFERENCE_STATE, REFERENCE_EE_POSE):
+            assert out[key].shape == (2, 8)
+            torch.testing.assert_close(out[key], normalised_as(stats, OBS_STATE, batch[key]))
+        torch.testing.assert_close(out[STEPS_SINCE_TOGGLE], batch[STEPS_SINCE_TOGGLE])
+
+
 def test_a_normalised_counter_is_refused_with_the_command_that_converts_the_checkpoint():
     config = annotated_config()
     policy = GHCBCPolicy(config, dataset_stats=tiny_stats())

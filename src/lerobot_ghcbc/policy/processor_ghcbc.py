@@ -54,26 +54,27 @@ class StackReferencesStep(_ReferencePairsStep):
     """Before the normaliser: stack each reference under its pose's key, ``p_t -> [p_t; p_ref]``
     (rows of the pose's last dim, any leading shapes), so that the normaliser applies a_t's
     statistics to a_ref and p_t's to p_ref: Δa_t = a_t − a_ref is then a difference of identically
-    normalised vectors. Inference batches carry no references (the policy computes them online)
-    and pass unchanged."""
+    normalised vectors. A pose may carry two references (a state that is the EE pose):
+    ``[p_t; a_ref; p_ref]``. Inference batches carry no references (the policy computes them
+    online) and pass unchanged."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
         observation = dict(transition.get(TransitionKey.OBSERVATION) or {})
-        stacked = {}  # reference -> (pose shape, reference shape)
+        stacked = {}  # pose -> [(key, shape)]: the pose first, then its references in order
         for reference, pose in self.pairs.items():
-            if reference in observation and pose in observation:
-                current, ref = torch.as_tensor(observation[pose]), torch.as_tensor(observation.pop(reference))
-                if current.shape[-1:] != ref.shape[-1:]:
-                    raise ValueError(
-                        f"{reference} has shape {tuple(ref.shape)} but {pose} has {tuple(current.shape)}; "
-                        "a reference pose must have its pose's size (re-annotate the dataset with lerobot-ghcbc-annotate)"
-                    )
-                rows = [
-                    current.reshape(-1, current.shape[-1]),
-                    ref.to(current.dtype).reshape(-1, ref.shape[-1]),
-                ]
-                observation[pose] = torch.cat(rows)
-                stacked[reference] = (current.shape, ref.shape)
+            if reference not in observation or pose not in observation:
+                continue
+            ref = torch.as_tensor(observation.pop(reference))
+            layout = stacked.setdefault(pose, [(pose, torch.as_tensor(observation[pose]).shape)])
+            if layout[0][1][-1:] != ref.shape[-1:]:
+                raise ValueError(
+                    f"{reference} has shape {tuple(ref.shape)} but {pose} has {tuple(layout[0][1])}; "
+                    "a reference pose must have its pose's size (re-annotate the dataset with lerobot-ghcbc-annotate)"
+                )
+            current = torch.as_tensor(observation[pose])
+            rows = [current.reshape(-1, ref.shape[-1]), ref.to(current.dtype).reshape(-1, ref.shape[-1])]
+            observation[pose] = torch.cat(rows)
+            layout.append((reference, ref.shape))
         if not stacked:
             return transition
         complementary = {**(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {}), _STACKED: stacked}
@@ -91,14 +92,10 @@ class SplitReferencesStep(_ReferencePairsStep):
         if not stacked:
             return transition
         observation = dict(transition[TransitionKey.OBSERVATION])
-        for reference, (pose_shape, reference_shape) in stacked.items():
-            pose = self.pairs[reference]
-            rows = [pose_shape.numel() // pose_shape[-1], reference_shape.numel() // reference_shape[-1]]
-            current, ref = observation[pose].split(rows)
-            observation[pose], observation[reference] = (
-                current.reshape(pose_shape),
-                ref.reshape(reference_shape),
-            )
+        for pose, layout in stacked.items():
+            rows = observation[pose].split([shape.numel() // shape[-1] for _, shape in layout])
+            for (key, shape), part in zip(layout, rows, strict=True):
+                observation[key] = part.reshape(shape)
         return self._with(transition, observation, complementary)
 
 
