@@ -2,7 +2,7 @@
 # The whole pipeline on a small default that finishes in minutes on a laptop CPU:
 # record expert demos -> train GHCBC (CPU preset) with lerobot-train -> evaluate with lerobot-eval.
 # Sets up its own environment (.venv) first. Override the defaults with environment variables:
-#   TASK=push_button EPISODES=50 STEPS=1000 EVAL_EPISODES=20 PRESET=cpu DEVICE=cuda OUT=outputs/quickstart \
+#   TASK=push_button EPISODES=50 STEPS=600 EVAL_EPISODES=20 PRESET=cpu_quick DEVICE=cuda OUT=outputs/quickstart \
 #       bash examples/quickstart.sh
 # DEVICE defaults to the best available (cuda > mps > cpu); the video decoder to torchcodec where
 # the system FFmpeg libraries load, else pyav.
@@ -12,9 +12,9 @@ bash scripts/bootstrap.sh
 
 TASK="${TASK:-push_button}"
 EPISODES="${EPISODES:-50}"
-STEPS="${STEPS:-1000}"
+STEPS="${STEPS:-600}"
 EVAL_EPISODES="${EVAL_EPISODES:-20}"
-PRESET="${PRESET:-cpu}"
+PRESET="${PRESET:-cpu_quick}"  # the cpu recipe at 64 x 80 images (docs/experiments.md, "A cheaper quickstart")
 OUT="${OUT:-outputs/quickstart}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled
 # One progress bar per long job: tqdm hides bars that end within 30 s (lerobot-eval's per-rollout

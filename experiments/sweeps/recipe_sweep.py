@@ -58,6 +58,10 @@ def two_seeds(name: str, spec: dict) -> dict[str, dict]:
     return {name: spec, f"{name}_seed1001": {**spec, "seed": 1001, "timed_as": name}}
 
 
+# 64 x 80 images cost 0.63 x a step at 120 x 160 (L against F): 600 steps of the recipe at that
+# size cost what ~380 do at full size, inside the slow instance's ~400-step budget (issue 34 item 7).
+W_SPEC: dict = {"policy": "ghcbc", "steps": 600, "overrides": {**RECIPE, "resize_shape": "[64,80]"}}
+
 VARIANTS: dict[str, dict] = {
     "A_small_cnn": {"policy": "ghcbc", "steps": 1600},
     "B_small_cnn_64x80": {"policy": "ghcbc", "steps": 1600, "overrides": {"resize_shape": "[64,80]"}},
@@ -145,6 +149,10 @@ VARIANTS: dict[str, dict] = {
         "V_recipe_400_ema0.99",
         {"policy": "ghcbc", "steps": 400, "overrides": {**RECIPE, "ema_decay": 0.99}},
     ),
+    # Issue 34 item 7's sixth round: the recipe at 64 x 80 (W_SPEC above).
+    **two_seeds("W_recipe_600_64x80", W_SPEC),
+    # Both seeds reached 80 % at step 600, the first recipe to: a third seed before adopting it.
+    "W_recipe_600_64x80_seed1002": {**W_SPEC, "seed": 1002, "timed_as": "W_recipe_600_64x80"},
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",

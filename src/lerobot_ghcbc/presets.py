@@ -7,6 +7,8 @@
 - ``cpu``: the CPU recipe found by measurement (``CPU_PRESET``, results/recipe.json): ResNet-18
   trained from scratch with GroupNorm, d_model 256, shallower transformers, cached history
   features, lr 1e-4 with a cosine decay over the run. ``cpu_resnet18`` is its earlier name.
+- ``cpu_quick``: ``cpu`` with 64 x 80 images (0.57-0.84 x the time per step), the quickstart's 600-step
+  recipe; lower resolution than the comparison's, so not for results.
 - ``cpu_small_cnn``: the same with a small CNN, cheaper per step but slower to learn.
 - ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
   ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
@@ -54,6 +56,9 @@ PRESETS: dict[str, dict[str, object]] = {
     "cpu": dict(CPU_PRESET),
     # Earlier name of the same preset, kept so existing commands and results stay valid.
     "cpu_resnet18": dict(CPU_PRESET),
+    # The quickstart's: 600 steps of it learnt push_button to >= 80 % on three training seeds
+    # (recipe sweep variant W, results/recipe.json) in what ~380 steps of `cpu` cost.
+    "cpu_quick": {**CPU_PRESET, "resize_shape": (64, 80)},
     # The first CPU preset: a small CNN (GroupNorm) is cheaper per step but learnt far slower.
     "cpu_small_cnn": {**CPU_PRESET, "vision_backbone": "small_cnn"},
     "act_cpu": {

@@ -239,7 +239,7 @@ def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_tra
 
 def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_reused_phases() -> None:
     def report(date: str, train: int, record: int = 30) -> dict[str, Any]:
-        return {"date": date, "cpu_cores": 2, "demos": 50, "steps": 1000, "pc_success": 95.0, "n_episodes": 20,
+        return {"date": date, "cpu_cores": 2, "demos": 50, "preset": "cpu", "steps": 1000, "pc_success": 95.0, "n_episodes": 20,
                 "blind_floor_pc_success": 20.0,
                 "seconds": {"record": record, "train": train, "evaluate": 60, "total": record + train + 60}}  # fmt: skip
 
@@ -249,9 +249,9 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
             "results/quickstart/run_2026-12-18.json": report("2026-12-18T15:54", 500),
         }
     ).splitlines()[2:]
-    assert [r.split(" | ")[5] for r in rows] == ["8.3 min (2.00)", "16.7 min (1.00)"]
+    assert [r.split(" | ")[6] for r in rows] == ["8.3 min (2.00)", "16.7 min (1.00)"]
     with pytest.raises(SystemExit, match=re.escape("run_x.json: a quickstart report with reused phases")):
         docs.quickstart_table({"results/quickstart/run_x.json": report("2026-12-20", 1000, record=-1)})
     # The committed reports only: each run's eval file beside it is not a report.
     sources = {str(p.relative_to(docs.REPO)) for p in docs.REPO.glob(docs.TABLES["quickstart"].source)}
-    assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d\.json", s) for s in sources)
+    assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+)?\.json", s) for s in sources)
