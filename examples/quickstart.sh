@@ -23,9 +23,11 @@ export TQDM_DELAY="${TQDM_DELAY:-30}" TQDM_MININTERVAL="${TQDM_MININTERVAL:-5}" 
 BIN=.venv/bin
 DEVICE="${DEVICE:-$("$BIN/python" -m lerobot_ghcbc.device)}"
 DECODER="$("$BIN/python" -m lerobot_ghcbc.datasets.video)"
-DATA="$OUT/data_${TASK}"
-RUN="$OUT/train_${TASK}"
-EVAL="$OUT/eval_${TASK}"
+# Named by what makes them, so a rerun reuses only what it asked for and other settings never
+# replace an earlier run's demos, checkpoint or evaluation.
+DATA="$OUT/data_${TASK}_${EPISODES}demos"
+RUN="$OUT/train_${TASK}_${EPISODES}demos_${PRESET}_${STEPS}steps"
+EVAL="$OUT/eval_${TASK}_${EPISODES}demos_${PRESET}_${STEPS}steps_${EVAL_EPISODES}episodes"
 
 # Seconds per phase (-1: reused from an earlier run), reported at the end and in $OUT/quickstart_report.json.
 t0=$(date +%s); t_record=-1; t_train=-1
@@ -55,7 +57,7 @@ t=$(date +%s)
 t_eval=$(( $(date +%s) - t ))
 
 # The blind floor: the demos' mean trajectory replayed open loop on the same seeds.
-FLOOR="$OUT/blind_floor_${TASK}.json"
+FLOOR="$OUT/blind_floor_${TASK}_${EPISODES}demos_${EVAL_EPISODES}episodes.json"
 [ -f "$FLOOR" ] || "$BIN/lerobot-ghcbc-blind-floor" --root "$DATA" --task "$TASK" \
     --n-episodes "$EVAL_EPISODES" --seed 100000 --output "$FLOOR"
 

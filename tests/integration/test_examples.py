@@ -118,4 +118,10 @@ def test_quickstart_reports_what_it_did(tmp_path):
     again = run_script("quickstart.sh", REPO, **env)
     assert again.returncode == 0, again.stderr[-3000:]
     assert "recording reused, training reused" in again.stdout
+    # Other steps: a run of their own beside the first (never the first's checkpoint, never replacing it).
+    other = run_script("quickstart.sh", REPO, **{**env, "STEPS": "3"})
+    assert other.returncode == 0, other.stderr[-3000:]
+    assert "recording reused, training reused" not in other.stdout
+    assert json.loads((tmp_path / "qs" / "quickstart_report.json").read_text())["steps"] == 3
+    assert len(list((tmp_path / "qs").glob("train_push_button_*/checkpoints/last/pretrained_model"))) == 2
     assert not list((tmp_path / "qs").glob("*.partial"))
