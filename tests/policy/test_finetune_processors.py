@@ -6,6 +6,9 @@ converts it."""
 
 from __future__ import annotations
 
+import json
+import shutil
+
 import numpy as np
 import pytest
 import torch
@@ -146,6 +149,17 @@ def test_a_state_that_is_the_ee_pose_normalises_both_references_with_its_statist
         torch.testing.assert_close(out[STEPS_SINCE_TOGGLE], batch[STEPS_SINCE_TOGGLE])
 
 
+def test_a_reference_without_its_pose_is_refused_and_a_float64_reference_takes_the_pose_dtype():
+    config, stats = annotated_config(), dataset_stats()
+    pre, _ = make_ghcbc_pre_post_processors(config, stats)
+    batch = raw_batch()
+    with pytest.raises(ValueError, match=f"has {REFERENCE_EE_POSE} but not its pose {OBS_EE_POSE}"):
+        pre({k: v for k, v in batch.items() if k != OBS_EE_POSE})
+    out = pre({**batch, REFERENCE_STATE: batch[REFERENCE_STATE].double().numpy()})
+    assert out[REFERENCE_STATE].dtype == out[OBS_STATE].dtype == torch.float32
+    torch.testing.assert_close(out[REFERENCE_STATE], normalised_as(stats, OBS_STATE, batch[REFERENCE_STATE]))
+
+
 def test_a_normalised_counter_is_refused_with_the_command_that_converts_the_checkpoint():
     config = annotated_config()
     policy = GHCBCPolicy(config, dataset_stats=tiny_stats())
@@ -198,18 +212,26 @@ def test_upgrade_refuses_bad_input_in_one_line(tmp_path, capsys):
     taken = tmp_path / "taken"
     taken.mkdir()
     (taken / "keep.txt").write_text("mine")
+    act = shutil.copytree(old, tmp_path / "act")  # another policy's checkpoint, same files
+    act_config = {**json.loads((old / "config.json").read_text()), "type": "act"}
+    (act / "config.json").write_text(json.dumps(act_config))
+    broken = shutil.copytree(old, tmp_path / "broken")  # its statistics unreadable
+    next(broken.glob("policy_preprocessor_*.safetensors")).write_bytes(b"not safetensors")
+    before = {p.name: p.read_bytes() for p in old.iterdir()}
     cases = [([str(tmp_path / "nothing"), "--output", str(tmp_path / "x")], "is not a GHCBC checkpoint"),
-             ([str(old), "--output", str(taken)], "already exists")]  # fmt: skip
+             ([str(old), "--output", str(taken)], "already exists"),
+             ([str(act), "--output", str(tmp_path / "x")], "is a 'act' checkpoint, not GHCBC"),
+             ([str(old), "--output", str(old / "new")], "--output " + str(old / "new") + " is inside CKPT"),
+             ([str(broken), "--output", str(tmp_path / "x")], "cannot be loaded")]  # fmt: skip
     for argv, message in cases:
         assert upgrade_checkpoint.main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and message in err[0]
+        assert len(err) == 1 and message in err[0], err
     assert (taken / "keep.txt").read_text() == "mine" and not (tmp_path / "x").exists()
+    assert {p.name: p.read_bytes() for p in old.iterdir()} == before
 
 
 def test_upgrade_converts_a_checkpoint_from_before_the_annotation_rename(tmp_path):
-    import shutil
-
     config = tiny_config()
     old = shutil.copytree(LEGACY_CHECKPOINT, tmp_path / "old")
     GHCBCPolicy(config, dataset_stats=tiny_stats()).save_pretrained(tmp_path / "fresh")

@@ -62,8 +62,13 @@ class StackReferencesStep(_ReferencePairsStep):
         observation = dict(transition.get(TransitionKey.OBSERVATION) or {})
         stacked = {}  # pose -> [(key, shape)]: the pose first, then its references in order
         for reference, pose in self.pairs.items():
-            if reference not in observation or pose not in observation:
+            if reference not in observation:
                 continue
+            if pose not in observation:  # the normaliser would leave the reference raw
+                raise ValueError(
+                    f"the batch has {reference} but not its pose {pose}; a reference is normalised with "
+                    f"its pose's statistics, so pass both (or check --policy.state_key / --policy.ee_pose_key)"
+                )
             ref = torch.as_tensor(observation.pop(reference))
             layout = stacked.setdefault(pose, [(pose, torch.as_tensor(observation[pose]).shape)])
             if layout[0][1][-1:] != ref.shape[-1:]:
@@ -72,7 +77,7 @@ class StackReferencesStep(_ReferencePairsStep):
                     "a reference pose must have its pose's size (re-annotate the dataset with lerobot-ghcbc-annotate)"
                 )
             current = torch.as_tensor(observation[pose])
-            rows = [current.reshape(-1, ref.shape[-1]), ref.to(current.dtype).reshape(-1, ref.shape[-1])]
+            rows = [current.reshape(-1, ref.shape[-1]), ref.to(current).reshape(-1, ref.shape[-1])]
             observation[pose] = torch.cat(rows)
             layout.append((reference, ref.shape))
         if not stacked:
@@ -84,7 +89,8 @@ class StackReferencesStep(_ReferencePairsStep):
 @dataclass
 @ProcessorStepRegistry.register(name=SPLIT_REFERENCES)
 class SplitReferencesStep(_ReferencePairsStep):
-    """After the normaliser: undo :class:`StackReferencesStep`, ``[p_t; p_ref] -> p_t, p_ref``."""
+    """After the normaliser: undo :class:`StackReferencesStep`, ``[p_t; p_ref] -> p_t, p_ref``, by the
+    layout it left in the complementary data (its ``pairs`` check that layout)."""
 
     def __call__(self, transition: EnvTransition) -> EnvTransition:
         complementary = dict(transition.get(TransitionKey.COMPLEMENTARY_DATA) or {})
@@ -92,6 +98,8 @@ class SplitReferencesStep(_ReferencePairsStep):
         if not stacked:
             return transition
         observation = dict(transition[TransitionKey.OBSERVATION])
+        if unknown := {key for layout in stacked.values() for key, _ in layout[1:]} - set(self.pairs):
+            raise ValueError(f"stacked references {sorted(unknown)} are not this step's pairs {self.pairs}")
         for pose, layout in stacked.items():
             rows = observation[pose].split([shape.numel() // shape[-1] for _, shape in layout])
             for (key, shape), part in zip(layout, rows, strict=True):
