@@ -11,7 +11,7 @@
   recipe; lower resolution than the comparison's, so not for results.
 - ``cpu_small_cnn``: the same with a small CNN, cheaper per step but slower to learn.
 - ``act_cpu``: LeRobot's ACT with the width, depth, chunk and temporal ensembling of ``cpu`` and
-  ResNet-18 (ACT takes only ResNets): compare it with ``cpu_resnet18`` to isolate GHCBC's
+  ResNet-18 (ACT takes only ResNets): compare it with ``cpu`` to isolate GHCBC's
   constraints from model size.
 - ``act_paper``: ACT at the paper's sizes (chunk 20, temporal ensembling m = 0.01, 7 decoder layers)
   with LeRobot's default ImageNet ResNet-18 weights (add ``--policy.pretrained_backbone_weights=null``

@@ -109,7 +109,9 @@ def test_quickstart_reports_what_it_did(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     report = json.loads((tmp_path / "qs" / "quickstart_report.json").read_text())
     assert report["steps"] == 2 and report["demos"] == 2 and report["n_episodes"] == 1
-    assert report["pc_success"] in (0.0, 100.0) and report["task"] == "push_button"
+    (eval_info,) = (tmp_path / "qs").glob("eval_push_button_*_2steps_*/eval_info.json")
+    assert report["pc_success"] == json.loads(eval_info.read_text())["overall"]["pc_success"]
+    assert report["task"] == "push_button" and report["preset"] == "tiny"
     seconds = report["seconds"]
     assert all(seconds[k] >= 0 for k in ("record", "train", "evaluate"))
     # whole seconds per phase: each may round up by nearly one against the total
