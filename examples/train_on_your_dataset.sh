@@ -40,6 +40,11 @@ STEPS="${STEPS:-20000}"
 BATCH_SIZE="${BATCH_SIZE:-8}"
 NUM_WORKERS="${NUM_WORKERS:-4}"
 OUTPUT_DIR="${OUTPUT_DIR:-outputs/ghcbc_$(basename "$ROOT")}"
+if [ -e "$OUTPUT_DIR" ]; then  # lerobot-train would refuse it only after the annotation
+    echo "train_on_your_dataset.sh: OUTPUT_DIR=$OUTPUT_DIR already exists; set OUTPUT_DIR to a new folder, or resume" \
+        "it with ${BIN}lerobot-train --config_path=$OUTPUT_DIR/checkpoints/last/pretrained_model/train_config.json --resume=true" >&2
+    exit 2
+fi
 DECODER="$("${BIN}python" -m lerobot_ghcbc.datasets.video)"
 export WANDB_MODE="${WANDB_MODE:-disabled}"
 

@@ -32,6 +32,14 @@ def test_scripts_parse_and_want_their_inputs(tmp_path):
         assert subprocess.run(["bash", "-n", str(EXAMPLES / script)]).returncode == 0
     proc = run_script("train_on_your_dataset.sh", tmp_path)
     assert proc.returncode != 0 and "REPO_ID: set REPO_ID" in proc.stderr
+    # A finished run's folder is refused before annotating, naming how to resume it.
+    (tmp_path / "done" / "keep.txt").parent.mkdir()
+    (tmp_path / "done" / "keep.txt").write_text("mine")
+    proc = run_script("train_on_your_dataset.sh", tmp_path, REPO_ID="me/x", ROOT=str(tmp_path / "src"),
+                      OUTPUT_DIR=str(tmp_path / "done"))  # fmt: skip
+    last = proc.stderr.strip().splitlines()[-1]
+    assert proc.returncode == 2 and "OUTPUT_DIR=" in last and "--resume=true" in last, proc.stderr
+    assert (tmp_path / "done" / "keep.txt").read_text() == "mine" and not (tmp_path / "src_ghcbc").exists()
     proc = run_script("evaluate_hub_checkpoint.sh", tmp_path)
     assert proc.returncode != 0 and "POLICY: set POLICY" in proc.stderr
 
