@@ -153,6 +153,9 @@ VARIANTS: dict[str, dict] = {
     **two_seeds("W_recipe_600_64x80", W_SPEC),
     # Both seeds reached 80 % at step 600, the first recipe to: a third seed before adopting it.
     "W_recipe_600_64x80_seed1002": {**W_SPEC, "seed": 1002, "timed_as": "W_recipe_600_64x80"},
+    # W at 500 steps: the quickstart at ~5 min here has no margin for an instance 2x slower. Seed
+    # 1000 reached 60 % at step 500, so the other seeds were not run.
+    "X_recipe_500_64x80": {**W_SPEC, "steps": 500, "timed_as": "W_recipe_600_64x80"},
     "J_row1_resnet18_groupnorm": {  # paper row 1 inside the plugin: like-for-like with F
         "policy": "ghcbc",
         "space": "joint",
