@@ -40,6 +40,7 @@ from lerobot_ghcbc.constants import (
     OBS_WRIST_IMAGE,
 )
 from lerobot_ghcbc.datasets import annotate, record, view
+from lerobot_ghcbc.envs import contact_sheet
 from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.segments import segment_annotations
 
@@ -65,7 +66,7 @@ EVAL = [f"--policy.path={CKPT}", "--policy.device=cpu", "--env.type=ghcbc_sawyer
 
 @dataclass(frozen=True)
 class Bad:
-    cli: str  # "record" | "annotate" | "view" | "presets" | "lerobot-train" | "lerobot-eval"
+    cli: str  # "record" | "annotate" | "view" | "presets" | "contact_sheet" | "lerobot-train" | "lerobot-eval"
     argv: tuple[str, ...]
     expect: tuple[str, ...]  # substrings of the last line: the argument, the value expected
     installed: bool = False  # run the installed console script in a subprocess
@@ -132,6 +133,9 @@ CASES = {
     "view-num-frames": bad("view", ["--root", PLAIN, "--num-frames", "2", "--output-dir", "out/v"], "--num-frames", ">= 3"),
     "view-output-file": bad("view", ["--root", PLAIN, "--output-dir", FILE], "--output-dir", "expected a directory"),
     # -- presets -------------------------------------------------------------------------------
+    "contact-sheet-exists": bad("contact_sheet", ["--out", FILE], "--out", "already exists", "--overwrite"),
+    "contact-sheet-suffix": bad("contact_sheet", ["--out", "out/sheet.jpg"], "--out", "expected a .png"),
+    "contact-sheet-seed": bad("contact_sheet", ["--out", "out/s.png", "--seeds", "-1"], "--seeds", ">= 0"),
     "presets-unknown": bad("presets", ["gpu"], "argument preset", "'gpu'", "cpu"),
     "presets-missing": bad("presets", [], "required", "preset"),
     "presets-extra": bad("presets", ["cpu", "tiny"], "unrecognized arguments", "tiny"),
@@ -477,7 +481,8 @@ def _in_process(case: Bad, monkeypatch: pytest.MonkeyPatch) -> int:
         monkeypatch.setattr(sys, "argv", [case.cli, *case.argv])
         main = entry
     else:
-        module = {"record": record, "annotate": annotate, "view": view, "presets": presets}[case.cli]
+        module = {"record": record, "annotate": annotate, "view": view, "presets": presets,
+                  "contact_sheet": contact_sheet}[case.cli]  # fmt: skip
 
         def main() -> int:
             return module.main(list(case.argv))
