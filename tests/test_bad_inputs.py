@@ -539,5 +539,5 @@ def test_bad_input(name: str, workspace: Path, monkeypatch: pytest.MonkeyPatch, 
 def test_at_least_eighty_cases_over_every_cli() -> None:
     assert len(CASES) >= 80
     assert {case.cli for case in CASES.values()} == {
-        "record", "annotate", "view", "presets", "lerobot-train", "lerobot-eval"
+        "record", "annotate", "view", "presets", "contact_sheet", "lerobot-train", "lerobot-eval"
     }  # fmt: skip
