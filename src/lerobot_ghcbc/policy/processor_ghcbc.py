@@ -67,16 +67,15 @@ class StackReferencesStep(_ReferencePairsStep):
             if pose not in observation:  # the normaliser would leave the reference raw
                 raise ValueError(
                     f"the batch has {reference} but not its pose {pose}; a reference is normalised with "
-                    f"its pose's statistics, so pass both (or check --policy.state_key / --policy.ee_pose_key)"
+                    "its pose's statistics, so pass both (or check --policy.state_key / --policy.ee_pose_key)"
                 )
-            ref = torch.as_tensor(observation.pop(reference))
-            layout = stacked.setdefault(pose, [(pose, torch.as_tensor(observation[pose]).shape)])
+            ref, current = torch.as_tensor(observation.pop(reference)), torch.as_tensor(observation[pose])
+            layout = stacked.setdefault(pose, [(pose, current.shape)])  # shape before any stacking
             if layout[0][1][-1:] != ref.shape[-1:]:
                 raise ValueError(
                     f"{reference} has shape {tuple(ref.shape)} but {pose} has {tuple(layout[0][1])}; "
                     "a reference pose must have its pose's size (re-annotate the dataset with lerobot-ghcbc-annotate)"
                 )
-            current = torch.as_tensor(observation[pose])
             rows = [current.reshape(-1, ref.shape[-1]), ref.to(current).reshape(-1, ref.shape[-1])]
             observation[pose] = torch.cat(rows)
             layout.append((reference, ref.shape))
