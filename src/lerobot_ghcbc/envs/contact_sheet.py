@@ -68,8 +68,11 @@ def main(argv: list[str] | None = None) -> int:
     fig.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     partial = args.out.with_name(f".{args.out.name}.partial")
-    fig.savefig(partial, dpi=80, format="png")
-    partial.replace(args.out)  # atomic: never a half-written PNG at --out
+    try:
+        fig.savefig(partial, dpi=80, format="png")
+        partial.replace(args.out)  # atomic: never a half-written PNG at --out
+    finally:
+        partial.unlink(missing_ok=True)
     print(f"wrote {args.out}")
     return 0
 
