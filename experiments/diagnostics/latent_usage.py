@@ -28,6 +28,8 @@ from typing import Any
 import torch
 
 ACTIVE_NATS = 0.01
+BATCH = 64  # samples per forward
+_L1_KEYS = ("l1_encoder_z", "l1_zero_z", "action_change", "l1_sampled_z", "action_change_sampled")
 
 
 def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict[str, Any]:
@@ -53,43 +55,55 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
     dataset = LeRobotDataset(repo_id, root=root, delta_timestamps=deltas, video_backend=best_video_backend())
     pre, _ = make_pre_post_processors(policy.config, pretrained_path=str(model_dir))
     index = torch.randperm(len(dataset), generator=torch.Generator().manual_seed(seed))[:n_samples]
-    batch = pre(torch.utils.data.default_collate([dataset[int(i)] for i in index]))
     config = policy.config
-    config.latent_sample_at_inference = False  # z = mu: the encoder's own reading of the history
     model = policy.inference_model  # the weights that act: the average when ema_decay > 0
-    with torch.no_grad():
-        inputs, _ = training_inputs(config, model, batch, None, 0, False)
-        chunk_mu, (mu, log_sigma_x2) = model(inputs)
-        # z ~ N(mu, sigma), as the policy acts by default: sigma's noise moves the chunk too, even
-        # where mu says nothing about the history.
-        config.latent_sample_at_inference = True
-        torch.manual_seed(seed)
-        chunk_sampled, _ = model(inputs)
-        config.latent_prior_at_inference = True
-        chunk_zero, _ = model(inputs)
-    kl = (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).mean(0)
-    valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
-
-    def mean_abs(x: torch.Tensor) -> float:
-        return round(float((x.abs() * valid).sum() / (valid.sum() * x.shape[-1])), 5)
-
-    target = inputs["future_actions"]
+    kl_sum, sums, count = 0.0, dict.fromkeys(_L1_KEYS, 0.0), 0.0
+    # In batches of BATCH samples: the exact history runs the trunk on every past frame, ~20 GB for
+    # 256 samples at once. The first batch draws the z one forward drew before batching, so readings
+    # of up to BATCH samples (the default) are unchanged.
+    for start in range(0, len(index), BATCH):
+        batch = pre(torch.utils.data.default_collate([dataset[int(i)] for i in index[start : start + BATCH]]))
+        config.latent_sample_at_inference = False  # z = mu: the encoder's own reading of the history
+        config.latent_prior_at_inference = False
+        with torch.no_grad():
+            inputs, _ = training_inputs(config, model, batch, None, 0, False)
+            chunk_mu, (mu, log_sigma_x2) = model(inputs)
+            # z ~ N(mu, sigma), as the policy acts by default: sigma's noise moves the chunk too, even
+            # where mu says nothing about the history.
+            config.latent_sample_at_inference = True
+            torch.manual_seed(seed + start)
+            chunk_sampled, _ = model(inputs)
+            config.latent_prior_at_inference = True
+            chunk_zero, _ = model(inputs)
+        kl_sum = kl_sum + (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).sum(0)
+        valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
+        target = inputs["future_actions"]
+        differences = {
+            "l1_encoder_z": chunk_mu - target,
+            "l1_zero_z": chunk_zero - target,
+            "action_change": chunk_mu - chunk_zero,
+            "l1_sampled_z": chunk_sampled - target,
+            "action_change_sampled": chunk_sampled - chunk_zero,
+        }
+        for key, x in differences.items():
+            sums[key] += float((x.abs() * valid).sum())
+        count += float(valid.sum()) * target.shape[-1]
+    kl = kl_sum / len(index)
     return {
         "kl_per_dim": [round(float(v), 5) for v in kl],
-        "l1_encoder_z": mean_abs(chunk_mu - target),
-        "l1_zero_z": mean_abs(chunk_zero - target),
-        "action_change": mean_abs(chunk_mu - chunk_zero),
-        "l1_sampled_z": mean_abs(chunk_sampled - target),
-        "action_change_sampled": mean_abs(chunk_sampled - chunk_zero),
+        **{k: round(v / count, 5) for k, v in sums.items()},
     }
 
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--run", type=Path, required=True, help="a lerobot-train output_dir")
-    p.add_argument("--root", type=Path, required=True, help="the dataset it was trained on")
+    p.add_argument(
+        "--root", type=Path, required=True, help="the dataset it was trained on, or held-out demos"
+    )
     p.add_argument("--samples", type=int, default=64)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, nargs="+", default=None, help="only these checkpoints (default: all)")
     p.add_argument("--output", type=Path, default=None, help="default: <run>/latent_usage.json")
     a = p.parse_args(argv)
     ckpts = sorted(d for d in (a.run / "checkpoints").glob("[0-9]*") if (d / "pretrained_model").is_dir())
@@ -97,6 +111,12 @@ def main(argv: list[str] | None = None) -> None:
         p.error(
             f"--run {a.run}: no checkpoints/<step>/pretrained_model inside; pass a lerobot-train output_dir"
         )
+    if a.steps is not None:
+        if missing := sorted(set(a.steps) - {int(d.name) for d in ckpts}):
+            p.error(
+                f"--steps {missing}: no such checkpoints in {a.run}; it has {[int(d.name) for d in ckpts]}"
+            )
+        ckpts = [d for d in ckpts if int(d.name) in a.steps]
     rows = []
     for ckpt in ckpts:
         usage = latent_usage(ckpt / "pretrained_model", a.root, a.samples, a.seed)
@@ -111,7 +131,14 @@ def main(argv: list[str] | None = None) -> None:
         )
     out = a.output or a.run / "latent_usage.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    report = {"samples": a.samples, "seed": a.seed, "active_threshold_nats": ACTIVE_NATS, "checkpoints": rows}
+    report = {
+        "run": str(a.run),
+        "root": str(a.root),  # the samples' dataset: the training demos, or held-out ones
+        "samples": a.samples,
+        "seed": a.seed,
+        "active_threshold_nats": ACTIVE_NATS,
+        "checkpoints": rows,
+    }
     out.with_suffix(".partial").write_text(json.dumps(report, indent=1) + "\n")
     out.with_suffix(".partial").replace(out)  # whole or not at all
     print(f"wrote {out}")
