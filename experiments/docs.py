@@ -520,6 +520,24 @@ def history_table(files: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def history_information_table(files: dict[str, Any]) -> str:
+    """Issue 33 item 2: what the demos' history window tells an MLP about the next chunk
+    (experiments/diagnostics/history_information.py), one row per task and input set."""
+    rows = [
+        "| task | input set | held-out L1 (train) | minus `current` (95 % CI over episodes) | demos (frames), folds, seed |",
+        "|---|---|---|---|---|",
+    ]
+    for data in files.values():
+        for which, r in data["input_sets"].items():
+            lo, hi = r["minus_current_ci95"]
+            diff = "–" if which == "current" else f"{r['minus_current']:+.4f} ({lo:+.4f} to {hi:+.4f})"
+            rows.append(
+                f"| {data['task']} | `{which}` | {r['l1']:.4f} ({r['l1_train']:.4f}) | {diff} | "
+                f"{data['n_episodes']} ({data['n_frames']}), {data['folds']}, {data['seed']} |"
+            )
+    return "\n".join(rows) + "\n"
+
+
 # ------------------------------------------------------------------------------------------- targets
 
 
@@ -568,6 +586,7 @@ TABLES = {
         Table("env_speed", "results/env_speed.json", env_speed_table),
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
         Table("history", "results/history/*/*.json", history_table),
+        Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]

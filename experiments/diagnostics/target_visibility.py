@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 import pyarrow.parquet as pq
 
+from experiments.diagnostics import require_recording
 from lerobot_ghcbc.constants import WRIST_CAMERA
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
 from lerobot_ghcbc.world import ARM_JOINTS, WRIST_IMAGE_SIZE
@@ -172,10 +173,7 @@ def main() -> None:
         "--output", type=Path, default=None, help="default: results/<task>_goal_visibility.json"
     )
     args = parser.parse_args()
-    if not (args.root / "meta" / "ghcbc_recording.json").is_file():
-        raise SystemExit(
-            f"--root {args.root}: no meta/ghcbc_recording.json; record it with lerobot-ghcbc-record."
-        )
+    require_recording(args.root)
     if args.fovy is not None and not 0 < args.fovy < 180:
         raise SystemExit(f"--fovy {args.fovy}: must be in (0, 180) degrees; omit it for the MJCF's camera.")
     result = analyse(args.root, args.fovy)

@@ -203,3 +203,63 @@ def test_paired_test_counts_discordant_episodes_and_commits_its_records(tmp_path
         paired_test.main(
             ["--a", f"m={run / 'test_mean' / '007500'}", "--b", f"z={copied}", "--output", str(out)]
         )
+
+
+def test_history_window_holds_the_past_actions_of_the_segment_only():
+    from experiments.diagnostics.history_information import history_window
+
+    actions = np.arange(1, 7, dtype=np.float32)[:, None]  # a_t = t + 1, one action dimension
+    steps_since_toggle = np.array([0, 1, 2, 0, 1, 2], dtype=np.float32)  # a toggle at t = 2
+    window = history_window(actions, steps_since_toggle, k=2)
+    # slots (t-2, t-1) and the count of valid ones; nothing from before the toggle or the episode
+    expected = [[0, 0, 0], [0, 1, 1], [1, 2, 2], [0, 0, 0], [0, 4, 1], [4, 5, 2]]
+    np.testing.assert_array_equal(window, expected)
+
+
+def test_chunks_repeat_the_last_action_and_mark_it_as_padding():
+    from experiments.diagnostics.history_information import chunks
+
+    target, real = chunks(np.arange(3, dtype=np.float32)[:, None], horizon=2)
+    np.testing.assert_array_equal(target[..., 0], [[0, 1], [1, 2], [2, 2]])
+    np.testing.assert_array_equal(real, [[True, True], [True, True], [True, False]])
+
+
+def test_fit_and_score_finds_the_input_that_carries_the_target():
+    from experiments.diagnostics.history_information import fit_and_score
+
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(600, 2)).astype(np.float32)
+    y = np.repeat(np.sin(2 * x[:, :1])[:, :, None], 2, axis=1)  # (N, H=2, A=1), a function of x[:, 0]
+    mask = np.ones((600, 2), dtype=np.float32)
+    with_it, _ = fit_and_score(x[:400], y[:400], mask[:400], x[400:], y[400:], mask[400:], 400, 0)
+    without, _ = fit_and_score(x[:400, 1:], y[:400], mask[:400], x[400:, 1:], y[400:], mask[400:], 400, 0)
+    assert with_it.mean() < 0.5 * without.mean()
+
+
+def test_each_input_set_adds_only_what_it_names():
+    from experiments.diagnostics.history_information import INPUT_SETS, inputs
+
+    from lerobot_ghcbc.constants import REFERENCE_EE_POSE, REFERENCE_STATE, STEPS_SINCE_TOGGLE
+
+    t, objects, scene = 6, 5, 4
+    demo = {
+        "actions": np.ones((t, 8)),
+        "ee_pose": np.zeros((t, 8)),
+        "state": np.zeros((t, 8)),
+        REFERENCE_STATE: np.zeros((t, 8)),
+        REFERENCE_EE_POSE: np.zeros((t, 8)),
+        STEPS_SINCE_TOGGLE: np.arange(t, dtype=np.float32),
+        "objects": np.zeros((t, objects)),
+        "scene_0": np.zeros((t, scene)),
+    }
+    width = {which: inputs(demo, which).shape[1] for which in INPUT_SETS}
+    current = 4 * 8 + objects
+    assert width == {
+        "current": current,
+        "current+history": current + 20 * 8 + 1,
+        "current+last_action": current + 8 + 1,
+        "current+history_length": current + 1,
+        "current+clock": current + 1 + scene,
+        "no_objects": current - objects,
+    }
+    np.testing.assert_array_equal(inputs(demo, "current+history_length")[:, -1], np.minimum(np.arange(t), 20))
