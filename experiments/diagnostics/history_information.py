@@ -52,10 +52,11 @@ from lerobot_ghcbc.datasets.features import annotate_episode
 from lerobot_ghcbc.envs.sawyer_env import SawyerEnv
 from lerobot_ghcbc.experts import make_expert
 from lerobot_ghcbc.experts.rollout import rollout
+from lerobot_ghcbc.policy.configuration_ghcbc import GHCBCConfig
 from lerobot_ghcbc.policy.history import history_valid_mask
 
-CHUNK = 20  # H, GHCBC's chunk_size
-HISTORY = 20  # k, GHCBC's history_length
+CHUNK = GHCBCConfig.chunk_size  # H, the policy's default
+HISTORY = GHCBCConfig.history_length  # k, the policy's default
 # Privileged fields left out: constant sizes, and the goal's opening (it follows from the goal's pose).
 CONSTANT_KEYS = ("radius", "size", "opening", "height")
 INPUT_SETS = (
