@@ -13,6 +13,9 @@
 # 1000) the training seeds, each its own run (latent readings in latent_usage_seed<S>.json); HISTORY
 # (default cached) the history's vision features: cached (the preset's) or exact (the trunk re-run on
 # every past frame, slower per step), which also names the run.
+# WARMUP (default 0) ramps beta from 0 over that many steps (--policy.kl_warmup_steps); NORM (default:
+# the preset's group_norm) sets the trunk's normalisation (--policy.backbone_norm, e.g.
+# frozen_batch_norm, the recipe chosen on basketball); both name the run when set.
 # The run's directories carry the step count: the cosine schedule depends on it.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -25,16 +28,23 @@ CONFIRM="${CONFIRM:-50}"
 EVAL_JOBS="${EVAL_JOBS:-1}"
 HISTORY="${HISTORY:-cached}"
 case "$HISTORY" in cached|exact) ;; *) echo "history.sh: HISTORY=$HISTORY is not cached or exact; set HISTORY=cached or HISTORY=exact" >&2; exit 2 ;; esac
+WARMUP="${WARMUP:-0}"
+NORM="${NORM:-}"
+case "$WARMUP" in ''|*[!0-9]*) echo "history.sh: WARMUP=$WARMUP is not a whole number of steps; set e.g. WARMUP=3000 (0: none)" >&2; exit 2 ;; esac
 SEEDS="${SEEDS:-1000}"  # training seeds, e.g. "1000 1001 1002": collect pools them in the paired test
 STAGES="${STAGES:-record train evaluate test collect latent}"
 TAG="history/${TASK}_free${FREE_NATS}_beta${BETA}_steps${STEPS}"
 [ "$HISTORY" = cached ] || TAG="${TAG}_$HISTORY"  # cached keeps the names of the runs before HISTORY
+[ "$WARMUP" = 0 ] || TAG="${TAG}_warmup$WARMUP"
+[ -z "$NORM" ] || TAG="${TAG}_$NORM"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
 RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" --confirm-episodes "$CONFIRM" --eval-jobs "$EVAL_JOBS"
      --train-seeds $SEEDS --runs-dir "outputs/$TAG" --results-dir "results/$TAG"
      --policy-flag "kl_free_nats=$FREE_NATS" --policy-flag "kl_weight=$BETA")
 [ "$HISTORY" = cached ] || RUN+=(--policy-flag "history_vision_mode=$HISTORY")  # cached is the preset's
+[ "$WARMUP" = 0 ] || RUN+=(--policy-flag "kl_warmup_steps=$WARMUP")
+[ -z "$NORM" ] || RUN+=(--policy-flag "backbone_norm=$NORM")
 for stage in $STAGES; do
   case "$stage" in
     record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos

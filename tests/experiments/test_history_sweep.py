@@ -37,3 +37,38 @@ def test_a_bad_history_fails_in_one_line_before_running_anything(tmp_path: Path,
     assert done.stderr.strip().splitlines() == [
         f"history.sh: HISTORY={history} is not cached or exact; set HISTORY=cached or HISTORY=exact"
     ]
+
+
+def test_warmup_and_norm_name_the_run_and_reach_the_policy(tmp_path: Path) -> None:
+    done, calls = run_sweep(
+        "history.sh",
+        tmp_path,
+        STAGES="train",
+        FREE_NATS="0",
+        BETA="0.1",
+        WARMUP="3000",
+        NORM="frozen_batch_norm",
+    )
+    assert done.returncode == 0, done.stderr
+    (argv,) = calls
+    call = shlex.join(argv)
+    tag = "history/basketball_free0_beta0.1_steps15000_warmup3000_frozen_batch_norm"
+    assert f"--runs-dir outputs/{tag} " in call and f"--results-dir results/{tag} " in call
+    for flag in (
+        "kl_warmup_steps=3000",
+        "backbone_norm=frozen_batch_norm",
+        "kl_weight=0.1",
+        "kl_free_nats=0",
+    ):
+        assert f"--policy-flag {flag}" in call
+    (tmp_path / "plain").mkdir()
+    done, calls = run_sweep("history.sh", tmp_path / "plain", STAGES="train")
+    assert "warmup" not in shlex.join(calls[0]) and "backbone_norm" not in shlex.join(calls[0])
+
+
+def test_a_bad_warmup_fails_in_one_line_before_running_anything(tmp_path: Path) -> None:
+    done, calls = run_sweep("history.sh", tmp_path, WARMUP="3e3")
+    assert done.returncode == 2 and calls == []
+    assert done.stderr.strip().splitlines() == [
+        "history.sh: WARMUP=3e3 is not a whole number of steps; set e.g. WARMUP=3000 (0: none)"
+    ]

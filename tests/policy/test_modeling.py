@@ -388,3 +388,36 @@ def test_free_bits_leave_small_kl_unpenalised(tiny_dataset):
     torch.testing.assert_close(grads[0], grads[1])
     with pytest.raises(GHCBCConfigError, match="kl_free_nats"):
         dataset_config(tiny_dataset, kl_free_nats=-1.0)
+
+
+def test_kl_warmup_ramps_beta_and_its_clock_survives_a_checkpoint(tiny_dataset, tmp_path):
+    """kl_warmup_steps: beta is 0 at the first training step, kl_weight * n / W at step n, the full
+    kl_weight from step W on; the count is saved with the weights (so --resume goes on from it),
+    evaluation forwards do not advance it, and without a warm-up the checkpoint has no such key."""
+    torch.manual_seed(0)
+    config = dataset_config(tiny_dataset, dropout=0.0, kl_warmup_steps=4)
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config)
+    policy.train()
+    betas = []
+    for _ in range(3):
+        loss, parts = policy.forward(batch)
+        betas.append(parts["kl_weight"])
+        # the loss is the reconstruction plus the ramped beta times the KL, nothing else
+        assert abs(float(loss) - parts["reconstruction_loss"] - betas[-1] * parts["kld_loss"]) < 1e-3
+    assert betas == [0.0, config.kl_weight / 4, config.kl_weight / 2]
+    policy.eval()
+    policy.forward(batch)  # an evaluation forward leaves the clock alone
+    policy.save_pretrained(tmp_path)
+    loaded = GHCBCPolicy.from_pretrained(tmp_path)
+    loaded.train()
+    assert [loaded.forward(batch)[1]["kl_weight"] for _ in range(3)] == [
+        config.kl_weight * 3 / 4,
+        config.kl_weight,
+        config.kl_weight,
+    ]
+    plain = GHCBCPolicy(dataset_config(tiny_dataset), dataset_stats=tiny_dataset.meta.stats)
+    assert "kl_warmup_step" not in plain.state_dict()
+    assert plain.forward(batch)[1]["kl_weight"] == plain.config.kl_weight
+    with pytest.raises(GHCBCConfigError, match="kl_warmup_steps"):
+        dataset_config(tiny_dataset, kl_warmup_steps=-1)

@@ -137,6 +137,10 @@ class GHCBCConfig(PreTrainedConfig):
             above 0.01 nats), so the history carries nothing; a dimension's KL below this many
             nats costs nothing, which lets each dimension carry that much about the history
             while β still bounds the rest (Kingma et al. 2016).
+        kl_warmup_steps: β rises linearly from 0 to ``kl_weight`` over this many training steps
+            (0, the default: the full β from the first step), so the decoder can learn to read the
+            latent before the KL prices it (Bowman et al. 2016). The step count is saved in the
+            checkpoint and survives ``--resume``.
         optimizer_lr, optimizer_weight_decay, optimizer_lr_backbone: AdamW ([code] lr 1e-5).
         scheduler: "constant" ([code], ACT) or "cosine" (LeRobot's cosine decay with warmup over
             the run, to a tenth of the learning rate).
@@ -207,6 +211,7 @@ class GHCBCConfig(PreTrainedConfig):
     reconstruction_loss: str = "l1"
     kl_weight: float = 10.0
     kl_free_nats: float = 0.0
+    kl_warmup_steps: int = 0
 
     optimizer_lr: float = 1e-5
     optimizer_weight_decay: float = 1e-4
@@ -282,6 +287,10 @@ class GHCBCConfig(PreTrainedConfig):
         check_camera_fields(self)
         if self.kl_free_nats < 0:
             raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")
+        if self.kl_warmup_steps < 0:
+            raise ValueError(
+                f"kl_warmup_steps={self.kl_warmup_steps} must be >= 0 training steps (0: no warm-up)."
+            )
         if not 0 <= self.ema_decay < 1:
             raise ValueError(
                 f"ema_decay={self.ema_decay} must be in [0, 1): 0 turns the weight average off, e.g. "

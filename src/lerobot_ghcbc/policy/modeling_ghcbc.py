@@ -111,6 +111,10 @@ class GHCBCPolicy(PreTrainedPolicy):
                 config.dim_model, int(size), config.feature_cache_refresh_steps
             )
         self.training_step = 0  # counts training forwards: the cache's clock
+        if config.kl_warmup_steps > 0:
+            # β's warm-up clock: a persistent buffer, so it is saved with the weights and --resume
+            # goes on where it stopped; absent without a warm-up, so older checkpoints load as they were.
+            self.register_buffer("kl_warmup_step", torch.zeros((), dtype=torch.long))
 
         if config.temporal_ensemble_coeff is not None:
             self.temporal_ensembler = ACTTemporalEnsembler(config.temporal_ensemble_coeff, config.chunk_size)
@@ -198,8 +202,18 @@ class GHCBCPolicy(PreTrainedPolicy):
             loss_dict["kld_active_dims"] = int((kld_per_dim > ACTIVE_LATENT_KL).sum())
             if self.config.kl_free_nats > 0:  # free bits: no pressure below the allowance
                 kld = kld_per_dim.clamp_min(self.config.kl_free_nats).sum()
-            loss = loss + self.config.kl_weight * kld
+            beta = self.kl_weight_now()
+            loss_dict["kl_weight"] = beta
+            loss = loss + beta * kld
+            if self.training and self.config.kl_warmup_steps > 0:
+                self.kl_warmup_step += 1
         return loss, loss_dict
+
+    def kl_weight_now(self) -> float:
+        """β for this training step: ``kl_weight``, ramped linearly from 0 over ``kl_warmup_steps``."""
+        if self.config.kl_warmup_steps <= 0:
+            return self.config.kl_weight
+        return self.config.kl_weight * min(1.0, int(self.kl_warmup_step) / self.config.kl_warmup_steps)
 
     # -- building the model inputs (policy/inputs.py) ----------------------------------------
 
