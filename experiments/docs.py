@@ -214,13 +214,19 @@ def compile_table(data: dict[str, Any]) -> str:
     )
 
 
+def share(report: dict[str, Any]) -> str:
+    """The CPU the quickstart had: all of it, or the share `benchmarks/slow_instance.py` left it."""
+    cpu_share = report.get("cpu_share", 1.0)
+    return "all" if cpu_share >= 1 else f"{cpu_share * 100:.0f} % (emulated slower instance)"
+
+
 def quickstart_table(reports: dict[str, Any]) -> str:
     """Each measured `bash examples/quickstart.sh` (its quickstart_report.json, copied to
     results/quickstart/run_<date>.json), one row per run, oldest first."""
     rows = [
-        "| date | cores | demos | preset | steps | recording | training (steps/s with start-up) | evaluation "
-        "| total | success (episodes) | blind floor |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| date | cores | CPU share | demos | preset | steps | recording | training (steps/s with start-up) "
+        "| evaluation | total | success (episodes) | blind floor |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path, data in sorted(reports.items(), key=lambda kv: kv[1]["date"]):
         t = data["seconds"]
@@ -229,7 +235,8 @@ def quickstart_table(reports: dict[str, Any]) -> str:
                 f"{path}: a quickstart report with reused phases (-1 s) has no full time; measure a fresh OUT"
             )
         rows.append(
-            f"| {data['date'][:10]} | {data['cpu_cores']} | {data['demos']} | `{data['preset']}` | {data['steps']} "
+            f"| {data['date'][:10]} | {data['cpu_cores']} | {share(data)} | {data['demos']} | `{data['preset']}` "
+            f"| {data['steps']} "
             f"| {t['record']} s "
             f"| {t['train'] / 60:.1f} min ({data['steps'] / t['train']:.2f}) | {t['evaluate']} s | {t['total'] / 60:.1f} min "
             f"| {data['pc_success']:.0f} % ({data['n_episodes']}) | {data['blind_floor_pc_success']:.0f} % |"
