@@ -249,7 +249,10 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
             "results/quickstart/run_2026-12-18.json": report("2026-12-18T15:54", 500),
         }
     ).splitlines()[2:]
-    assert [r.split(" | ")[6] for r in rows] == ["8.3 min (2.00)", "16.7 min (1.00)"]
+    assert [r.split(" | ")[7] for r in rows] == ["8.3 min (2.00)", "16.7 min (1.00)"]
+    assert [r.split(" | ")[2] for r in rows] == ["all", "all"]  # the whole CPU unless a share is recorded
+    emulated = docs.quickstart_table({"results/quickstart/run_x.json": {**report("2026-12-21", 1000), "cpu_share": 0.42}})
+    assert emulated.splitlines()[2].split(" | ")[2] == "42 % (emulated slower instance)"
     quick = {**report("2026-12-20T23:40", 300), "preset": "cpu_quick", "steps": 600}
     current = docs.quickstart_current_table({"results/quickstart/run_2026-12-20.json": report("2026-12-20T16:30", 1000),
                                              "results/quickstart/run_2026-12-20_2.json": quick}).splitlines()[2:]  # fmt: skip
@@ -258,4 +261,4 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
         docs.quickstart_table({"results/quickstart/run_x.json": report("2026-12-20", 1000, record=-1)})
     # The committed reports only: each run's eval file beside it is not a report.
     sources = {str(p.relative_to(docs.REPO)) for p in docs.REPO.glob(docs.TABLES["quickstart"].source)}
-    assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+)?\.json", s) for s in sources)
+    assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+|_share[\d.]+)?\.json", s) for s in sources)
