@@ -322,6 +322,32 @@ def seeds_table(summary: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def seed_curves_table(summary: dict[str, Any]) -> str:
+    """Per task, policy and training seed: the validation success at each checkpoint (the first
+    seed's curve is the entry's own, the others' are in `per_seed`), so seeds compare at equal steps."""
+    curves: list[tuple[str, str, int, dict[int, float]]] = []
+    for task, entries in summary.items():
+        for policy, entry in entries.items():
+            seeds = entry.get("per_seed") if isinstance(entry, dict) else None  # e.g. a task's comparison
+            if not seeds:
+                continue
+            first = {c["step"]: c["pc_success"] for c in entry.get("curve", [])}
+            curves.append((task, policy, seeds[0]["seed"], first))
+            curves += [
+                (task, policy, rec["seed"], {c["step"]: c["pc_success"] for c in rec.get("curve", [])})
+                for rec in seeds[1:]
+            ]
+    steps = sorted({step for *_, curve in curves for step in curve})
+    rows = [
+        "| task | policy | training seed | " + " | ".join(str(s) for s in steps) + " |",
+        "|---|---|---|" + "---|" * len(steps),
+    ]
+    for task, policy, seed, curve in curves:
+        cells = " | ".join(f"{curve[s]:.0f}" if s in curve else "–" for s in steps)
+        rows.append(f"| {task} | {policy} | {seed} | {cells} |")
+    return "\n".join(rows) + "\n"
+
+
 def steps_cell(r: dict[str, Any]) -> str:
     """Steps trained, and the run's budget (`--steps` of its driver command) while it is short of it."""
     budget = re.search(r"--steps[ =](\d+)", r.get("command", "") + " " + r.get("reproduce", ""))
@@ -593,6 +619,7 @@ TABLES = {
         Table("env_speed", "results/env_speed.json", env_speed_table),
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
         Table("history", "results/history/*/*.json", history_table),
+        Table("seed_curves", "results/basketball_frozen_batch_norm/summary.json", seed_curves_table),
         Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],

@@ -262,3 +262,16 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
     # The committed reports only: each run's eval file beside it is not a report.
     sources = {str(p.relative_to(docs.REPO)) for p in docs.REPO.glob(docs.TABLES["quickstart"].source)}
     assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+|_share[\d.]+)?\.json", s) for s in sources)
+
+
+def test_seed_curves_put_each_training_seed_on_its_own_row_at_equal_steps() -> None:
+    entry = {
+        "curve": [{"step": 1500, "pc_success": 0.0}, {"step": 3000, "pc_success": 40.0}],
+        "per_seed": [
+            {"seed": 1000},
+            {"seed": 1001, "curve": [{"step": 3000, "pc_success": 5.0}, {"step": 4500, "pc_success": 10.0}]},
+        ],
+    }
+    rows = docs.seed_curves_table({"sort": {"ghcbc": entry, "act": {"curve": []}, "comparison": None}}).splitlines()
+    assert rows[0] == "| task | policy | training seed | 1500 | 3000 | 4500 |"
+    assert rows[2:] == ["| sort | ghcbc | 1000 | 0 | 40 | – |", "| sort | ghcbc | 1001 | – | 5 | 10 |"]
