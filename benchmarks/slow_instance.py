@@ -2,9 +2,10 @@
 
 Machine instances of the same kind differ 2-3x in speed here, and a session cannot choose its
 instance. This runs a command (and every process it starts, one process group) for ``--share`` of
-each ``--period`` and stops it with SIGSTOP for the rest, so CPU-bound work takes ~1 / share times
-as long: e.g. ``--share 0.42`` for an instance 2.4x slower. An emulation (memory and I/O are not
-slowed), so report its times as such. Run it alone, like every timing here:
+each ``--period`` and stops it with SIGSTOP for the rest, so CPU-bound work takes at least
+1 / share times as long (``--share 0.42`` made the quickstart 3.0x slower, not 2.4x: threads that
+wait for each other lose more than the stopped time). An emulation (memory and I/O are not slowed),
+so report its times as such, with the slowdown it gave. Run it alone, like every timing here:
 
     python -m benchmarks.slow_instance --share 0.42 -- env OUT=outputs/qs_slow bash examples/quickstart.sh
 """
@@ -63,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     command = args.command[1:] if args.command[:1] == ["--"] else args.command
     if not 0 < args.share <= 1:
-        parser.error(f"--share={args.share} must be in (0, 1], e.g. --share 0.42 for an instance 2.4x slower")
+        parser.error(f"--share={args.share} must be in (0, 1], e.g. --share 0.5 for about half the CPU")
     if args.period <= 0:
         parser.error(f"--period={args.period} must be > 0 seconds, e.g. --period 0.2")
     if not command:
