@@ -348,6 +348,36 @@ def seed_curves_table(summary: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def seed_tests_table(summary: dict[str, Any]) -> str:
+    """Per task, policy and training seed: the checkpoint chosen on validation and its test (100
+    episodes, seeds 200000..), for GHCBC also with z = 0 on the same episodes and that seed's paired test."""
+    rows = [
+        "| task | policy | training seed | selected step | test % (95 % CI), n | z = 0 % | discordant (z only / zero only) | McNemar p | final step: test % |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for task, entries in summary.items():
+        for policy, entry in entries.items():
+            for rec in (entry.get("per_seed") or []) if isinstance(entry, dict) else []:
+                test, zero, effect = rec.get("test"), rec.get("test_zero_z"), rec.get("history_effect")
+                if not test:
+                    continue
+                lo, hi = res.wilson_interval(
+                    round(test["pc_success"] * test["n_episodes"] / 100), test["n_episodes"]
+                )
+                paired = (
+                    (f"{effect['discordant'][0]} / {effect['discordant'][1]}", f"{effect['p_value']:.3f}")
+                    if effect
+                    else ("–", "–")
+                )
+                final = rec.get("test_final")
+                final_cell = f"{rec['final_step']}: {final['pc_success']:.0f}" if final else "–"
+                rows.append(
+                    f"| {task} | {policy} | {rec['seed']} | {rec['selected_step']} | {test['pc_success']:.0f} "
+                    f"({lo:.0f}–{hi:.0f}), {test['n_episodes']} | {'–' if not zero else format(zero['pc_success'], '.0f')} | {paired[0]} | {paired[1]} | {final_cell} |"
+                )  # fmt: skip
+    return "\n".join(rows) + "\n"
+
+
 def steps_cell(r: dict[str, Any]) -> str:
     """Steps trained, and the run's budget (`--steps` of its driver command) while it is short of it."""
     budget = re.search(r"--steps[ =](\d+)", r.get("command", "") + " " + r.get("reproduce", ""))
@@ -620,6 +650,8 @@ TABLES = {
         Table("cameras", "results/cameras/*/summary.json", cameras_table),
         Table("history", "results/history/*/*.json", history_table),
         Table("seed_curves", "results/basketball_frozen_batch_norm/summary.json", seed_curves_table),
+        Table("seed_tests", "results/basketball_frozen_batch_norm/summary.json", seed_tests_table),
+        Table("seeds_basketball", "results/basketball_frozen_batch_norm/summary.json", seeds_table),
         Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],

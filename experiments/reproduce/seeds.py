@@ -39,18 +39,31 @@ def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
     return found
 
 
+def _result(point: EvalPoint | None) -> dict[str, Any] | None:
+    if point is None:
+        return None
+    return {
+        "pc_success": round(point.pc_success, 1),
+        "n_episodes": point.n_episodes,
+        "eval_info": str(point.eval_info),
+    }
+
+
 def _record(
-    seed: int, step: int | None, test: EvalPoint | None, prior: EvalPoint | None, hours: float | None
+    seed: int,
+    step: int | None,
+    test: EvalPoint | None,
+    prior: EvalPoint | None,
+    hours: float | None,
+    final: EvalPoint | None = None,
 ):
     return {
         "seed": seed,
         "selected_step": step,
-        "test": None if test is None else {
-            "pc_success": round(test.pc_success, 1), "n_episodes": test.n_episodes, "eval_info": str(test.eval_info)
-        },
-        "test_zero_z": None if prior is None else {
-            "pc_success": round(prior.pc_success, 1), "n_episodes": prior.n_episodes, "eval_info": str(prior.eval_info)
-        },
+        "test": _result(test),
+        "test_zero_z": _result(prior),
+        "final_step": None if final is None else final.step,
+        "test_final": _result(final),  # the last checkpoint's test: what a run without selection reports
         "train_hours": hours,
     }  # fmt: skip
 
@@ -67,21 +80,22 @@ def default_seed_record(entry: dict[str, Any]) -> dict[str, Any]:
     step = (entry.get("selection") or {}).get("best_step")
     test = _point((entry.get("test") or {}).get("best"))
     prior = _point((entry.get("test_latent_prior") or {}).get("best"))
-    return _record(DEFAULT_TRAIN_SEED, step, test, prior, entry.get("train_hours"))
+    final = _point((entry.get("test") or {}).get("final"))
+    return _record(DEFAULT_TRAIN_SEED, step, test, prior, entry.get("train_hours"), final)
 
 
 def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path]], name: str, task: str):
     """One other seed's record from its run on disk; adds its eval files to `copies`."""
-    targets = reported_steps(run_dir, a.confirm_episodes)
-    step = targets[0] if targets else None
+    step, final_step = reported_steps(run_dir, a.confirm_episodes) or (None, None)
     found: dict[str, EvalPoint | None] = {}
-    for sub in ("test", "test_prior"):
-        point = evaluations(run_dir / sub, TEST_SEED).get(step) if step is not None else None
-        if point is not None:
+    for sub in ("test", "test_prior"):  # every tested checkpoint's file lands in results/
+        for point in evaluations(run_dir / sub, TEST_SEED).values():
             dst = a.results_dir / sub / task / name / f"{point.step:06d}.json"
             copies.append((point.eval_info, dst))
-            point = EvalPoint(point.step, point.n_episodes, point.n_success, Path(rel(dst)), point.seed)
-        found[sub] = point
+            copied = EvalPoint(point.step, point.n_episodes, point.n_success, Path(rel(dst)), point.seed)
+            for which, at in (("selected", step), ("final", final_step)):
+                if point.step == at:
+                    found[f"{sub}_{which}"] = copied
     curve = []  # the validation curve the step was chosen on, as the default seed's entry has it
     for sub in ("eval", "eval_confirm"):
         for point in evaluations(run_dir / sub, 100_000).values():
@@ -94,7 +108,15 @@ def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path
                         "n_episodes": point.n_episodes,
                     }
                 )
-    record = _record(seed, step, found["test"], found["test_prior"], train_hours([train_log(run_dir)])[0])
+    hours = train_hours([train_log(run_dir)])[0]
+    record = _record(
+        seed,
+        step,
+        found.get("test_selected"),
+        found.get("test_prior_selected"),
+        hours,
+        found.get("test_final"),
+    )
     return {**record, "curve": sorted(curve, key=lambda c: c["step"])}
 
 

@@ -275,3 +275,22 @@ def test_seed_curves_put_each_training_seed_on_its_own_row_at_equal_steps() -> N
     rows = docs.seed_curves_table({"sort": {"ghcbc": entry, "act": {"curve": []}, "comparison": None}}).splitlines()
     assert rows[0] == "| task | policy | training seed | 1500 | 3000 | 4500 |"
     assert rows[2:] == ["| sort | ghcbc | 1000 | 0 | 40 | – |", "| sort | ghcbc | 1001 | – | 5 | 10 |"]
+
+
+def test_seed_tests_table_shows_each_seeds_selected_and_final_test_and_skips_untested_seeds() -> None:
+    tested = {
+        "seed": 1001,
+        "selected_step": 13500,
+        "test": {"pc_success": 69.0, "n_episodes": 100},
+        "test_zero_z": {"pc_success": 64.0, "n_episodes": 100},
+        "history_effect": _effect(69.0, 64.0, 100, [7, 2], 0.1797),
+        "final_step": 15000,
+        "test_final": {"pc_success": 51.0, "n_episodes": 100},
+    }
+    untested = {"seed": 1002, "selected_step": None, "test": None}
+    baseline = {"seed": 1000, "selected_step": 7500, "test": {"pc_success": 87.0, "n_episodes": 100}}
+    summary = {"basketball": {"ghcbc": {"per_seed": [tested, untested]}, "row1": {"per_seed": [baseline]}}}
+    assert docs.seed_tests_table(summary).splitlines()[2:] == [
+        "| basketball | ghcbc | 1001 | 13500 | 69 (59–77), 100 | 64 | 7 / 2 | 0.180 | 15000: 51 |",
+        "| basketball | row1 | 1000 | 7500 | 87 (79–92), 100 | – | – | – | – |",  # older records: no final
+    ]

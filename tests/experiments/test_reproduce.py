@@ -671,7 +671,7 @@ def test_record_passes_the_world_options_and_refuses_demos_of_another_world(
 def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp_path: Path) -> None:
     runs, _, results, paths = _dirs(tmp_path)
     _fake_run(runs, "sort", "ghcbc", {500: 12, 1000: 15}, 1000, {1000: 90}, {1000: 40})
-    _fake_run(runs, "sort", "ghcbc_seed1001", {500: 16, 1000: 10}, 1000, {500: 80}, {500: 80})
+    _fake_run(runs, "sort", "ghcbc_seed1001", {500: 16, 1000: 10}, 1000, {500: 80, 1000: 30}, {500: 80})
     _fake_run(runs, "sort", "act", {500: 2, 1000: 12}, 1000, {1000: 55})
     _fake_run(runs, "sort", "act_seed1001", {500: 9, 1000: 3}, 1000, {500: 70})
     _fake_run(runs, "sort", "row1", {500: 6, 1000: 13}, 1000, {1000: 50})
@@ -688,6 +688,10 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
     # and each seed its own paired test, beside the validation curve its step was chosen on
     assert [r["history_effect"]["discordant"] for r in g["per_seed"]] == [[50, 0], [0, 0]]
     assert [(c["step"], c["pc_success"]) for c in g["per_seed"][1]["curve"]] == [(500, 80.0), (1000, 50.0)]
+    # the final checkpoint's test is kept beside the selected one's, with its file committed
+    other = g["per_seed"][1]
+    assert (other["final_step"], other["test_final"]["pc_success"]) == (1000, 30.0)
+    assert (common.REPO / other["test_final"]["eval_info"]).is_file()
     assert act["pooled_test"]["pc_success"] == 62.5  # (55 + 70) / 2: stronger than row 1's 50
     comparison = g["comparison"]
     assert comparison["stronger_baseline"] == "act" and comparison["pooled_difference"] == 22.5

@@ -390,6 +390,18 @@ def test_free_bits_leave_small_kl_unpenalised(tiny_dataset):
         dataset_config(tiny_dataset, kl_free_nats=-1.0)
 
 
+def test_beta_zero_drops_the_kl_and_a_negative_beta_is_refused(tiny_dataset):
+    """kl_weight = 0 trains on the reconstruction alone (the KL is still logged); below 0 it would
+    reward the KL, so it is refused in one line."""
+    torch.manual_seed(0)
+    config = dataset_config(tiny_dataset, dropout=0.0, kl_weight=0.0)
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    loss, parts = policy.forward(training_batch(tiny_dataset, config))
+    assert parts["kld_loss"] > 0 and abs(float(loss) - parts["reconstruction_loss"]) < 1e-6
+    with pytest.raises(GHCBCConfigError, match=r"kl_weight=-1\.0"):
+        dataset_config(tiny_dataset, kl_weight=-1.0)
+
+
 def test_kl_warmup_ramps_beta_and_its_clock_survives_a_checkpoint(tiny_dataset, tmp_path):
     """kl_warmup_steps: beta is 0 at the first training step, kl_weight * n / W at step n, the full
     kl_weight from step W on; the count is saved with the weights (so --resume goes on from it),

@@ -285,6 +285,10 @@ class GHCBCConfig(PreTrainedConfig):
             )
         check_thresholds(self.gripper_close_threshold, self.gripper_open_threshold)
         check_camera_fields(self)
+        if self.kl_weight < 0:  # a negative beta would reward the KL, pushing z away from the prior
+            raise ValueError(
+                f"kl_weight={self.kl_weight} must be >= 0 (beta; 0: no KL term, the default 10)."
+            )
         if self.kl_free_nats < 0:
             raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")
         if self.kl_warmup_steps < 0:
