@@ -7,7 +7,8 @@ computed on the same fixed dataset samples (with their real history windows), an
 KL(N(mu, sigma) || N(0, I)) is reported per latent dimension. A dimension below 0.01 nats carries
 nothing about its input; when every dimension is there, the HC token is the same for every
 history and the HCBC branch only adds noise (posterior collapse). Writes <run>/latent_usage.json
-(or --output).
+(or --output); run again on a run that has gone on training, it measures only the checkpoints
+that file lacks.
 Beside the KL, what the decoder makes of z on the same samples (normalised action units, real
 future steps only): the L1 error of the predicted chunk against the demos' with z = mu and with
 z = 0, and the mean change of the chunk between the two. Active dimensions with no change mean the
@@ -95,6 +96,17 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
     }
 
 
+def earlier_rows(out: Path, a: argparse.Namespace, p: argparse.ArgumentParser) -> list[dict[str, Any]]:
+    """The checkpoints `out` already holds, if it was measured the same way (else a one-line error)."""
+    if not out.is_file():
+        return []
+    before = json.loads(out.read_text())
+    asked = {"root": str(a.root), "samples": a.samples, "seed": a.seed}
+    if differs := {k: before.get(k) for k, v in asked.items() if before.get(k) != v}:
+        p.error(f"--output {out} was measured with {differs}, not {asked}; pass another --output")
+    return before["checkpoints"]
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--run", type=Path, required=True, help="a lerobot-train output_dir")
@@ -117,8 +129,10 @@ def main(argv: list[str] | None = None) -> None:
                 f"--steps {missing}: no such checkpoints in {a.run}; it has {[int(d.name) for d in ckpts]}"
             )
         ckpts = [d for d in ckpts if int(d.name) in a.steps]
-    rows = []
-    for ckpt in ckpts:
+    out = a.output or a.run / "latent_usage.json"
+    rows = earlier_rows(out, a, p)
+    done = {r["step"] for r in rows}
+    for ckpt in [c for c in ckpts if int(c.name) not in done]:
         usage = latent_usage(ckpt / "pretrained_model", a.root, a.samples, a.seed)
         kl = usage["kl_per_dim"]
         rows.append({"step": int(ckpt.name), "kl_total": round(sum(kl), 4),
@@ -129,7 +143,7 @@ def main(argv: list[str] | None = None) -> None:
             f"change {usage['action_change']:.4f}; sampled z: L1 {usage['l1_sampled_z']:.4f}, "
             f"change {usage['action_change_sampled']:.4f}"
         )
-    out = a.output or a.run / "latent_usage.json"
+    rows.sort(key=lambda r: r["step"])
     out.parent.mkdir(parents=True, exist_ok=True)
     report = {
         "run": str(a.run),

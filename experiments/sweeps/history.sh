@@ -50,8 +50,10 @@ for stage in $STAGES; do
     record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos
     latent) for seed in $SEEDS; do  # the driver names seed 1000's run ghcbc, another's ghcbc_seed<S>
               name=ghcbc; [ "$seed" = 1000 ] || name="ghcbc_seed$seed"
-              out="results/$TAG/latent_usage${name#ghcbc}.json"
-              if [ -f "$out" ]; then echo "[latent] $out exists, skipping (delete it to measure again)"; continue; fi
+              out="results/$TAG/latent_usage${name#ghcbc}.json"  # adds only the checkpoints it lacks
+              if [ -f "$out" ] && [ ! -d "outputs/$TAG/$TASK/$name/checkpoints" ]; then
+                echo "[latent] outputs/$TAG/$TASK/$name is gone; keeping $out as measured"; continue
+              fi
               "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/$name" \
                 --root "data/${TASK}_ee_pose" --output "$out"
             done ;;

@@ -2,6 +2,7 @@
 action-lead check finds demo rests and still video stretches; the latent-usage report measures the KL and what z changes."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -173,6 +174,25 @@ def test_latent_usage_reports_the_kl_and_what_z_changes_in_the_chunk(tmp_path: P
         assert row["kl_per_dim"] == pytest.approx([2.0] * len(row["kl_per_dim"]), abs=1e-3)
         assert row["active_dims"] == len(row["kl_per_dim"])
         assert row["action_change"] > 1e-3 and row["l1_encoder_z"] != row["l1_zero_z"]
+
+
+def test_latent_usage_measures_only_the_checkpoints_its_output_lacks(tmp_path: Path) -> None:
+    dataset = make_dataset(tmp_path / "dataset")
+    run = tmp_path / "run"
+    _checkpoint(run, dataset, 2.0)
+    out = tmp_path / "usage.json"
+    argv = ["--run", str(run), "--root", str(dataset.root), "--samples", "8", "--output", str(out)]
+    latent_usage.main(argv)
+    first = json.loads(out.read_text())["checkpoints"]
+    first[0]["kl_total"] = -1.0  # a marker: a checkpoint measured again would lose it
+    out.write_text(json.dumps({**json.loads(out.read_text()), "checkpoints": first}))
+    shutil.copytree(run / "checkpoints" / "000001", run / "checkpoints" / "000002")  # training went on
+    latent_usage.main(argv)
+    rows = json.loads(out.read_text())["checkpoints"]
+    assert [r["step"] for r in rows] == [1, 2] and rows[0]["kl_total"] == -1.0
+    assert rows[1]["kl_total"] == pytest.approx(2.0 * TINY["latent_dim"], abs=1e-2)
+    with pytest.raises(SystemExit):  # other samples: another measurement, refused in one line
+        latent_usage.main([*argv[:-4], "--samples", "4", "--output", str(out)])
 
 
 def _eval_info(path: Path, outcomes: list[str], first_seed: int = 200_000) -> None:

@@ -11,17 +11,17 @@ import pytest
 from tests.experiments.sweep_helpers import REPO, run_sweep
 
 
-def test_the_latent_stage_measures_each_seed_once(tmp_path: Path) -> None:
+def test_the_latent_stage_keeps_a_gone_runs_readings_and_measures_the_others(tmp_path: Path) -> None:
     results = REPO / "results" / "history" / "basketball_free9.9_beta10_steps1"  # a tag no run uses
     assert not results.exists()
     try:
         results.mkdir(parents=True)
-        (results / "latent_usage.json").write_text("{}")  # seed 1000 measured by an earlier run
+        (results / "latent_usage.json").write_text("{}")  # seed 1000 measured before its run was lost
         done, calls = run_sweep(
             "history.sh", tmp_path, STAGES="latent", SEEDS="1000 1001", FREE_NATS="9.9", STEPS="1"
         )
         assert done.returncode == 0, done.stderr
-        assert "latent_usage.json exists, skipping" in done.stdout
+        assert "keeping results/history/basketball_free9.9_beta10_steps1/latent_usage.json" in done.stdout
         (argv,) = calls
         call = shlex.join(argv)
         assert "experiments.diagnostics.latent_usage" in call and "/basketball/ghcbc_seed1001 " in call
