@@ -516,7 +516,7 @@ def history_table(files: dict[str, Any]) -> str:
     latent's KL and what the decoder makes of it (latent_usage*.json), the checkpoint's validation
     success, and at the chosen step the paired test, encoder z against z = 0 (summary.json)."""
     rows = [
-        "| run | step | KL, nats (dims active of 32) | L1 to the demos, z = mu / z = 0 | chunk change against z = 0: z = mu (/ z sampled) "
+        "| run | step | KL, nats (dims active of 32) | L1 to the demos, z = mu / z = 0 (/ another sample's history) | chunk change against z = 0: z = mu (/ z sampled) "
         "| validation % (20 episodes) | test, encoder z / z = 0 % (n) | discordant (z only / zero only) | McNemar p |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -562,6 +562,8 @@ def history_table(files: dict[str, Any]) -> str:
             c = latent.get(run, {}).get(step)
             kl = f"{c['kl_total']:.2f} ({c['active_dims']})" if c else "–"
             l1 = f"{c['l1_encoder_z']:.4f} / {c['l1_zero_z']:.4f}" if c and "l1_encoder_z" in c else "–"
+            if c and "l1_shuffled_history" in c:
+                l1 += f" / {c['l1_shuffled_history']:.4f}"
             change = f"{c['action_change']:.4f}" if c and "action_change" in c else "–"
             if c and "action_change_sampled" in c:
                 change += f" / {c['action_change_sampled']:.4f}"

@@ -30,12 +30,18 @@ import torch
 
 ACTIVE_NATS = 0.01
 BATCH = 64  # samples per forward
-_L1_KEYS = ("l1_encoder_z", "l1_zero_z", "action_change", "l1_sampled_z", "action_change_sampled")
+_L1_KEYS = (
+    "l1_encoder_z", "l1_zero_z", "action_change", "l1_sampled_z", "action_change_sampled",
+    "l1_shuffled_history", "action_change_shuffled",
+)  # fmt: skip
+_HISTORY_KEYS = ("history_actions", "history_valid", "history_vision", "history_vision_valid")
 
 
 def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict[str, Any]:
     """{"kl_per_dim", "l1_encoder_z", "l1_zero_z", "action_change", "l1_sampled_z",
-    "action_change_sampled"} of one checkpoint (encoder z: z = mu; sampled: z ~ N(mu, sigma))."""
+    "action_change_sampled", "l1_shuffled_history", "action_change_shuffled"} of one checkpoint
+    (encoder z: z = mu; sampled: z ~ N(mu, sigma); shuffled: z = mu of another sample's history,
+    the control for z = 0, which a latent trained away from the prior has never seen)."""
     from lerobot.datasets.factory import resolve_delta_timestamps
     from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
     from lerobot.policies.factory import make_pre_post_processors
@@ -76,6 +82,11 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
             chunk_sampled, _ = model(inputs)
             config.latent_prior_at_inference = True
             chunk_zero, _ = model(inputs)
+            # Each sample's current step with its neighbour's history (random frames, mostly another
+            # episode): a z of the kind the decoder was trained on, carrying the wrong history.
+            config.latent_sample_at_inference = config.latent_prior_at_inference = False
+            shuffled = {k: v.roll(1, 0) if k in _HISTORY_KEYS else v for k, v in inputs.items()}
+            chunk_shuffled, _ = model(shuffled)
         kl_sum = kl_sum + (-0.5 * (1 + log_sigma_x2 - mu.pow(2) - log_sigma_x2.exp())).sum(0)
         valid = ~inputs["future_is_pad"].unsqueeze(-1)  # (B, chunk, 1)
         target = inputs["future_actions"]
@@ -85,6 +96,8 @@ def latent_usage(model_dir: Path, root: Path, n_samples: int, seed: int) -> dict
             "action_change": chunk_mu - chunk_zero,
             "l1_sampled_z": chunk_sampled - target,
             "action_change_sampled": chunk_sampled - chunk_zero,
+            "l1_shuffled_history": chunk_shuffled - target,
+            "action_change_shuffled": chunk_mu - chunk_shuffled,
         }
         for key, x in differences.items():
             sums[key] += float((x.abs() * valid).sum())
@@ -130,7 +143,8 @@ def main(argv: list[str] | None = None) -> None:
             )
         ckpts = [d for d in ckpts if int(d.name) in a.steps]
     out = a.output or a.run / "latent_usage.json"
-    rows = earlier_rows(out, a, p)
+    # Checkpoints measured before a reading was added are measured again, whole.
+    rows = [r for r in earlier_rows(out, a, p) if all(k in r for k in _L1_KEYS)]
     done = {r["step"] for r in rows}
     for ckpt in [c for c in ckpts if int(c.name) not in done]:
         usage = latent_usage(ckpt / "pretrained_model", a.root, a.samples, a.seed)
@@ -141,7 +155,8 @@ def main(argv: list[str] | None = None) -> None:
             f"step {int(ckpt.name):>6}: KL {sum(kl):.4f} nats, {rows[-1]['active_dims']} active dims; "
             f"L1 {usage['l1_encoder_z']:.4f} with z, {usage['l1_zero_z']:.4f} with z = 0, "
             f"change {usage['action_change']:.4f}; sampled z: L1 {usage['l1_sampled_z']:.4f}, "
-            f"change {usage['action_change_sampled']:.4f}"
+            f"change {usage['action_change_sampled']:.4f}; another sample's history: L1 "
+            f"{usage['l1_shuffled_history']:.4f}, change {usage['action_change_shuffled']:.4f}"
         )
     rows.sort(key=lambda r: r["step"])
     out.parent.mkdir(parents=True, exist_ok=True)

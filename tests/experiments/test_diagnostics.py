@@ -135,8 +135,9 @@ def test_aggregate_counts_hovers_and_the_offset_at_the_opening():
     assert gripper_trace.aggregate(episodes[-1:]) == {"n_episodes": 1, "n_reached_goal": 0}
 
 
-def _checkpoint(run: Path, dataset, mu_bias: float) -> None:
-    """A tiny GHCBC checkpoint whose HC encoder says mu = `mu_bias` for every history."""
+def _checkpoint(run: Path, dataset, mu_bias: float, weight_std: float = 0.0) -> None:
+    """A tiny GHCBC checkpoint whose HC encoder says mu = `mu_bias` for every history, or, with
+    `weight_std` > 0, a mu that depends on the history."""
     from lerobot.policies.factory import make_pre_post_processors
 
     from lerobot_ghcbc.policy.modeling_ghcbc import GHCBCPolicy
@@ -146,7 +147,10 @@ def _checkpoint(run: Path, dataset, mu_bias: float) -> None:
     policy = GHCBCPolicy(config)
     head = policy.model.latent_output_proj
     with torch.no_grad():
-        head.weight.zero_()
+        head.weight.normal_(0.0, weight_std)
+        if weight_std == 0:
+            head.weight.zero_()
+        head.weight[config.latent_dim :] = 0.0  # sigma = 1 whatever the history
         head.bias.zero_()
         head.bias[: config.latent_dim] = mu_bias  # mu; 2 log sigma = 0 (sigma = 1)
     model = run / "checkpoints" / "000001" / "pretrained_model"
@@ -174,6 +178,22 @@ def test_latent_usage_reports_the_kl_and_what_z_changes_in_the_chunk(tmp_path: P
         assert row["kl_per_dim"] == pytest.approx([2.0] * len(row["kl_per_dim"]), abs=1e-3)
         assert row["active_dims"] == len(row["kl_per_dim"])
         assert row["action_change"] > 1e-3 and row["l1_encoder_z"] != row["l1_zero_z"]
+    # mu is the same for every history, so another sample's history changes nothing
+    assert row["action_change_shuffled"] == 0 and row["l1_shuffled_history"] == row["l1_encoder_z"]
+
+
+def test_latent_usage_sees_a_mu_that_reads_the_history_change_with_another_samples_history(
+    tmp_path: Path,
+) -> None:
+    dataset = make_dataset(tmp_path / "dataset")
+    run = tmp_path / "run"
+    _checkpoint(run, dataset, 0.0, weight_std=1.0)
+    out = tmp_path / "usage.json"
+    latent_usage.main(
+        ["--run", str(run), "--root", str(dataset.root), "--samples", "8", "--output", str(out)]
+    )
+    (row,) = json.loads(out.read_text())["checkpoints"]
+    assert row["action_change_shuffled"] > 1e-4 and row["l1_shuffled_history"] != row["l1_encoder_z"]
 
 
 def test_latent_usage_measures_only_the_checkpoints_its_output_lacks(tmp_path: Path) -> None:
