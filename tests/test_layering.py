@@ -21,7 +21,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "lerobot_ghcbc"
-NEUTRAL = ("constants", "world", "quaternion", "segments", "errors", "device")
+NEUTRAL = ("constants", "world", "quaternion", "segments", "errors", "device", "files")
 UPPER = ("policy", "datasets", "evaluation", "envs", "experts", "presets")
 
 # layer -> the packages (or modules) of lerobot_ghcbc it must never reach

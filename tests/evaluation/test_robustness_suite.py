@@ -4,6 +4,7 @@ categories from the env's outcome log matched to lerobot-eval's episodes (issue 
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -61,3 +62,43 @@ def test_bad_condition_is_a_usage_error(checkpoint, capsys: pytest.CaptureFixtur
     ckpt = checkpoint("ghcbc", "ee_pose")
     assert main(["--policy-path", str(ckpt), "--task", "push_button", "--conditions", "fog"]) == 2
     assert "--conditions 'fog' is unknown" in capsys.readouterr().err
+
+
+def test_a_rerun_keeps_measured_conditions_and_a_new_checkpoint_replaces_the_entry(
+    checkpoint, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An interrupted suite goes on where it stopped; another checkpoint under the same label never
+    keeps the rows of the old one."""
+    from lerobot_ghcbc.evaluation import robustness
+
+    ran: list[str] = []
+
+    def fake_eval(cmd: list[str], **_: object) -> object:
+        out = Path(next(a for a in cmd if a.startswith("--output_dir=")).split("=", 1)[1])
+        ran.append(out.name)
+        return type("Done", (), {"returncode": 0, "stderr": ""})()
+
+    def fake_outcomes(out: Path) -> dict:
+        episodes = [{"seed": SEED, "outcome": "success", "steps": 3}]
+        return {
+            "overall": {"pc_success": 100.0, "n_episodes": 1},
+            "ghcbc_outcomes": {"failures": {}, "timeout_over_goal": None, "episodes": episodes},
+        }
+
+    monkeypatch.setattr(robustness.subprocess, "run", fake_eval)
+    monkeypatch.setattr(robustness, "attach_outcomes", fake_outcomes)
+    ckpt = checkpoint("ghcbc", "ee_pose")
+    other = Path(shutil.copytree(ckpt, tmp_path / "other" / "pretrained_model"))
+    output, evals = tmp_path / "robustness.json", tmp_path / "evals"
+
+    def suite(path: Path, conditions: list[str]) -> dict:
+        return robustness.run_suite(path, "tiny", "push_button", 1, SEED, output, evals, conditions)
+
+    suite(ckpt, ["default"])
+    entry = suite(ckpt, ["default", "dimmer"])
+    assert ran == ["default", "dimmer"]  # default was kept from the first call
+    assert entry["conditions"]["dimmer"]["episodes"] == [{"seed": SEED, "outcome": "success", "steps": 3}]
+    assert not list(tmp_path.glob("*.tmp"))  # written whole
+    entry = suite(other, ["dimmer"])
+    assert ran == ["default", "dimmer", "dimmer"] and list(entry["conditions"]) == ["dimmer"]
+    assert json.loads(output.read_text())["tiny"]["push_button"]["checkpoint"] == str(other)

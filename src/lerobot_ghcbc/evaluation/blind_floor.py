@@ -24,6 +24,7 @@ from lerobot_ghcbc.constants import ACTION, RECORDING_INFO
 from lerobot_ghcbc.envs.outcomes import SUCCESS
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.evaluation.failures import count
+from lerobot_ghcbc.files import write_atomic
 from lerobot_ghcbc.world import TASKS, action_space_of, check_choice
 
 logger = logging.getLogger(__name__)
@@ -156,8 +157,7 @@ def main(argv: list[str] | None = None) -> int:
         return fail(prog, e)
     results = json.loads(args.output.read_text()) if args.output.exists() else {}
     results[result["task"]] = result
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps(results, indent=2) + "\n")
+    write_atomic(args.output, json.dumps(results, indent=2) + "\n")
     failures = ", ".join(f"{k} {v}" for k, v in result["failures"].items() if v)
     print(
         f"blind floor of {result['task']} ({result['n_demos']} demos, {result['action_space']}): "

@@ -25,6 +25,7 @@ from lerobot_ghcbc.envs.checkpoint_fit import read_checkpoint
 from lerobot_ghcbc.envs.perturbations import COLOURED_TASKS
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.evaluation.failures import attach_outcomes
+from lerobot_ghcbc.files import write_atomic
 from lerobot_ghcbc.world import TASKS, check_choice
 
 # Condition name -> --env.* overrides (the default scene first: every other row is read against it).
@@ -89,22 +90,29 @@ def run_suite(
     device: str | None = None,
     extra: list[str] | None = None,
 ) -> dict[str, Any]:
-    """Evaluate every condition, saving ``output`` (and its table) after each; returns this entry."""
+    """Evaluate every condition, saving ``output`` (and its table) after each; returns this entry.
+
+    A rerun with the same checkpoint, seeds and lerobot-eval arguments keeps the conditions already
+    measured (an interrupted suite goes on where it stopped); any other rerun of the label replaces
+    its entry, so one row never mixes two checkpoints or two seed ranges."""
     results = json.loads(output.read_text()) if output.exists() else {}
+    what = {
+        "checkpoint": str(policy_path),
+        "seed": seed,
+        "n_episodes": n_episodes,
+        "lerobot_eval_args": list(extra or []),  # e.g. inference settings: part of what was measured
+    }
     entry = results.setdefault(label, {}).setdefault(task, {})
-    entry.update(
-        {
-            "checkpoint": str(policy_path),
-            "seed": seed,
-            "n_episodes": n_episodes,
-            "date": time.strftime("%Y-%m-%d"),
-            "lerobot_eval_args": list(extra or []),  # e.g. inference settings: part of what was measured
-        }
-    )
+    if any(entry.get(key) != value for key, value in what.items()):
+        entry.clear()
+    entry.update({**what, "date": time.strftime("%Y-%m-%d")})
     rows = entry.setdefault("conditions", {})
     for condition in conditions or list(CONDITIONS):
         if not applies(condition, task):
             rows[condition] = {"skipped": f"nothing in {task} to change"}
+            continue
+        if "pc_success" in rows.get(condition, {}):
+            print(f"[robustness] {label} {task} {condition}: kept ({rows[condition]['pc_success']:.0f} %)")
             continue
         out = eval_root / label / task / condition
         cmd = eval_command(
@@ -124,11 +132,14 @@ def run_suite(
             "n_episodes": info["overall"]["n_episodes"],
             "failures": info["ghcbc_outcomes"]["failures"],
             "timeout_over_goal": info["ghcbc_outcomes"]["timeout_over_goal"],
+            # Per episode (seed, outcome, steps), so the row can be checked and paired across
+            # conditions without lerobot-eval's output directory.
+            "episodes": info["ghcbc_outcomes"]["episodes"],
+            "date": time.strftime("%Y-%m-%d"),
             "eval_dir": str(out),
         }
-        output.parent.mkdir(parents=True, exist_ok=True)
-        output.write_text(json.dumps(results, indent=2) + "\n")
-        output.with_suffix(".md").write_text(table(results))
+        write_atomic(output, json.dumps(results, indent=2) + "\n")
+        write_atomic(output.with_suffix(".md"), table(results))
     return entry
 
 

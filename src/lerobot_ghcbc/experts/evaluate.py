@@ -14,6 +14,7 @@ import numpy as np
 from lerobot_ghcbc.constants import TASKS
 from lerobot_ghcbc.experts import make_expert
 from lerobot_ghcbc.experts.rollout import rollout
+from lerobot_ghcbc.files import write_atomic
 
 MEASURE_STEP_LIMIT = 400  # steps, well above any expert plan; success after it counts as failure
 
@@ -69,8 +70,7 @@ def main(argv: list[str] | None = None) -> None:
             f"length mean {r['episode_length']['mean']} max {r['episode_length']['max']}, "
             f"max joint step {r['max_joint_step_rad']:.3f} rad, {r['seconds']:.0f} s"
         )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(json.dumps(results, indent=2) + "\n")
+    write_atomic(args.output, json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":
