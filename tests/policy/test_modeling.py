@@ -433,3 +433,31 @@ def test_kl_warmup_ramps_beta_and_its_clock_survives_a_checkpoint(tiny_dataset, 
     assert plain.forward(batch)[1]["kl_weight"] == plain.config.kl_weight
     with pytest.raises(GHCBCConfigError, match="kl_warmup_steps"):
         dataset_config(tiny_dataset, kl_warmup_steps=-1)
+
+
+def test_empty_history_at_inference_gives_the_z_of_a_fresh_toggle(tiny_dataset):
+    """latent_empty_history_at_inference: at inference z is what the encoder gives with no history
+    (every history token masked, as right after a toggle), whatever the history holds; training is
+    unchanged. Refused without the HC latent and together with z = 0."""
+    config = dataset_config(tiny_dataset, dropout=0.0, latent_sample_at_inference=False)
+    policy = GHCBCPolicy(config, dataset_stats=tiny_dataset.meta.stats)
+    batch = training_batch(tiny_dataset, config, indices=range(10, 18))  # mid-episode: some history
+    inputs = policy.build_training_inputs(batch)
+    assert bool(inputs["history_valid"].any())
+    fresh = {**inputs, "history_valid": torch.zeros_like(inputs["history_valid"]),
+             "history_vision_valid": torch.zeros_like(inputs["history_vision_valid"])}  # fmt: skip
+    policy.model.eval()
+    with torch.no_grad():
+        _, (mu_full, _) = policy.model(inputs)
+        _, (mu_fresh, _) = policy.model(fresh)
+        policy.model.config.latent_empty_history_at_inference = True
+        _, (mu_empty, _) = policy.model(inputs)
+        policy.model.train()
+        _, (mu_train, _) = policy.model(inputs)
+    torch.testing.assert_close(mu_empty, mu_fresh)
+    assert not torch.allclose(mu_empty, mu_full), "the history must move z, or the test proves nothing"
+    torch.testing.assert_close(mu_train, mu_full)  # training reads the history as before
+    with pytest.raises(GHCBCConfigError, match="latent_empty_history_at_inference=true needs the HC latent"):
+        dataset_config(tiny_dataset, latent="cvae", latent_empty_history_at_inference=True)
+    with pytest.raises(GHCBCConfigError, match="choose one"):
+        dataset_config(tiny_dataset, latent_empty_history_at_inference=True, latent_prior_at_inference=True)

@@ -115,6 +115,10 @@ class GHCBCConfig(PreTrainedConfig):
             instead of z = mu.
         latent_prior_at_inference: z = 0, the prior mean, at inference (overrides the above): a
             diagnostic; if success is unchanged, the HC latent carries nothing the policy uses.
+        latent_empty_history_at_inference: z from an empty history at every step, as right after a
+            toggle (a state the decoder is trained on, unlike z = 0 once the KL no longer holds z
+            near the prior): a diagnostic; against the default it asks whether the history's
+            content, not just the presence of a trained-looking z, changes what the policy does.
 
     History vision features (training cost):
         history_vision_mode: "exact" loads the k history frames and re-encodes them through the
@@ -200,6 +204,7 @@ class GHCBCConfig(PreTrainedConfig):
     temporal_ensemble_coeff: float | None = 0.01
     latent_sample_at_inference: bool = True
     latent_prior_at_inference: bool = False
+    latent_empty_history_at_inference: bool = False
 
     history_vision_mode: str = "exact"
     feature_cache_refresh_steps: int | None = None
@@ -288,6 +293,16 @@ class GHCBCConfig(PreTrainedConfig):
         if self.kl_weight < 0:  # a negative beta would reward the KL, pushing z away from the prior
             raise ValueError(
                 f"kl_weight={self.kl_weight} must be >= 0 (beta; 0: no KL term, the default 10)."
+            )
+        if self.latent_empty_history_at_inference and not self.uses_history:
+            raise ValueError(
+                f"latent_empty_history_at_inference=true needs the HC latent (latent='hcbc_actions' or "
+                f"'hcbc_actions_images'), got latent={self.latent!r}: drop the flag."
+            )
+        if self.latent_empty_history_at_inference and self.latent_prior_at_inference:
+            raise ValueError(
+                "latent_empty_history_at_inference=true and latent_prior_at_inference=true both set z: "
+                "choose one."
             )
         if self.kl_free_nats < 0:
             raise ValueError(f"kl_free_nats={self.kl_free_nats} must be >= 0 nats per latent dimension.")

@@ -456,6 +456,9 @@ class GHCBC(nn.Module):
             parts.append(self.latent_action_proj(inputs["history_actions"]))  # (B, k, D)
             masks.append(~inputs["history_valid"])
             padding = torch.cat(masks, dim=1)  # (B, S) True = padding
+            if config.latent_empty_history_at_inference and not self.training:
+                padding = padding.clone()
+                padding[:, 1:] = True  # only the CLS token: z as right after a toggle (a diagnostic)
         latent_in = torch.cat(parts, dim=1).transpose(0, 1)  # (S, B, D)
         pos = self.latent_pos_embed.transpose(0, 1)  # (S, 1, D)
         # Tokens that are padding for every sample cannot be attended to: dropping them leaves the
