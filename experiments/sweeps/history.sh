@@ -17,6 +17,10 @@
 # the preset's group_norm) sets the trunk's normalisation (--policy.backbone_norm, e.g.
 # frozen_batch_norm, the recipe chosen on basketball); both name the run when set.
 # The run's directories carry the step count: the cosine schedule depends on it.
+# Stage `empty` (after `test collect`): each seed's selected checkpoint on the same test seeds with
+# z from an empty history at every step (--policy.latent_empty_history_at_inference=true), paired
+# with its test by episode (experiments/diagnostics/paired_test.py): with BETA=0, z = 0 is an input
+# the decoder never saw, so this is the control that isolates the history's content.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
@@ -57,6 +61,29 @@ for stage in $STAGES; do
               "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/$name" \
                 --root "data/${TASK}_ee_pose" --output "$out"
             done ;;
+    empty) for seed in $SEEDS; do
+             name=ghcbc; [ "$seed" = 1000 ] || name="ghcbc_seed$seed"
+             read -r step tested < <("$PY" - "results/$TAG/summary.json" "$TASK" "$seed" 2>/dev/null <<'PYEOF'
+import json, sys
+summary = json.load(open(sys.argv[1]))[sys.argv[2]]["ghcbc"]
+entry = next(e for e in summary["per_seed"] if e["seed"] == int(sys.argv[3]))
+print(entry["selected_step"], entry["test"]["eval_info"])
+PYEOF
+             ) || { echo "history.sh: no tested checkpoint of seed $seed in results/$TAG/summary.json; run STAGES=\"test collect\" first" >&2; exit 2; }
+             out="outputs/$TAG/$TASK/$name/test_empty_history/$(printf %06d "$step")"
+             if [ ! -f "$out/eval_info.json" ]; then
+               rm -rf "$out.partial"
+               "$PY" -m lerobot.scripts.lerobot_eval \
+                 --policy.path="outputs/$TAG/$TASK/$name/checkpoints/$(printf %06d "$step")/pretrained_model" \
+                 --policy.latent_empty_history_at_inference=true --policy.device=cpu \
+                 --env.type=ghcbc_sawyer --env.task="$TASK" --env.action_space=ee_pose \
+                 --eval.n_episodes=100 --eval.batch_size=2 --seed=200000 --output_dir="$out.partial"
+               mv "$out.partial" "$out"
+             fi
+             "$PY" -m experiments.diagnostics.paired_test --a "encoder_z=$tested" --b "empty_history=$out" \
+               --task "$TASK" --policy "$name" --copy-to "results/$TAG" \
+               --output "results/$TAG/paired_empty_history${name#ghcbc}.json"
+           done ;;
     *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
   esac
 done
