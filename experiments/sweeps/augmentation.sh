@@ -8,6 +8,12 @@
 #   AUG=shift    a DrQ-style random shift on every frame: torchvision's RandomCrop back to the frame's
 #                size after SHIFT_PAD px of edge padding (default 6, 5 % of 120 rows), which LeRobot
 #                builds from any torchvision.transforms.v2 class, so no code of ours is involved
+#   AUG=photometric  what the robustness suite's lighting and tables do to the wrist frame (issue 33
+#                item 4; results/basketball_condition_frames.json: dimmer x0.54 brightness, plain
+#                table x1.40, checker table x2.5 contrast): up to 2 of a brightness (0.4-1.6) and a
+#                contrast (0.6-2.5) jitter, a gamma curve (0.5-2), bright or dark Gaussian patches
+#                and a shadow band, all LeRobot's own transforms; choose it on the suite run with
+#                validation seeds (lerobot-ghcbc-robustness --seed 100000)
 #   TASK=sort AUG=shift POLICIES=ghcbc STEPS=15000 bash experiments/sweeps/augmentation.sh
 # NORM (default: each policy's preset) sets --policy.backbone_norm; SEEDS the training seeds;
 # EVAL_JOBS the evaluations run side by side; EVAL_STEPS (default: every checkpoint) the checkpoints
@@ -29,7 +35,9 @@ case "$AUG" in
   lerobot) FLAGS=(--train-flag dataset.image_transforms.enable=true) ;;
   shift) FLAGS=(--train-flag dataset.image_transforms.enable=true --train-flag dataset.image_transforms.max_num_transforms=1
                 --train-flag "dataset.image_transforms.tfs={\"shift\": {\"type\": \"RandomCrop\", \"kwargs\": {\"size\": [$HEIGHT, $WIDTH], \"padding\": $SHIFT_PAD, \"padding_mode\": \"edge\"}}}") ;;
-  *) echo "augmentation.sh: AUG=$AUG is not none, lerobot or shift; set one of them" >&2; exit 2 ;;
+  photometric) FLAGS=(--train-flag dataset.image_transforms.enable=true --train-flag dataset.image_transforms.max_num_transforms=2
+                --train-flag 'dataset.image_transforms.tfs={"brightness": {"type": "ColorJitter", "kwargs": {"brightness": [0.4, 1.6]}}, "contrast": {"type": "ColorJitter", "kwargs": {"contrast": [0.6, 2.5]}}, "gamma": {"type": "GammaCorrection", "kwargs": {"gamma": [0.5, 2.0]}}, "patches": {"type": "GaussianPatchBrightness", "kwargs": {}}, "shadow": {"type": "RandomShadow", "kwargs": {}}}') ;;
+  *) echo "augmentation.sh: AUG=$AUG is not none, lerobot, shift or photometric; set one of them" >&2; exit 2 ;;
 esac
 TAG="augmentation/${TASK}_${AUG}"
 [ "$AUG" != shift ] || [ "$SHIFT_PAD" = 6 ] || TAG="${TAG}${SHIFT_PAD}"

@@ -16,7 +16,9 @@
 # WARMUP (default 0) ramps beta from 0 over that many steps (--policy.kl_warmup_steps); NORM (default:
 # the preset's group_norm) sets the trunk's normalisation (--policy.backbone_norm, e.g.
 # frozen_batch_norm, the recipe chosen on basketball); both name the run when set.
-# The run's directories carry the step count: the cosine schedule depends on it.
+# The run's directories carry the step count: the cosine schedule depends on it. PRIOR_TEST=0 leaves
+# the z = 0 tests out of the test stage (the driver's --no-prior-test; a later run with the default
+# adds them): at beta = 0 the empty-history stage is the control that counts, so it goes first.
 # Stage `empty` (after `test collect`): each seed's selected checkpoint on the same test seeds with
 # z from an empty history at every step (--policy.latent_empty_history_at_inference=true), paired
 # with its test by episode (experiments/diagnostics/paired_test.py): with BETA=0, z = 0 is an input
@@ -49,6 +51,7 @@ RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --save-freq "$SAVE_FREQ" 
 [ "$HISTORY" = cached ] || RUN+=(--policy-flag "history_vision_mode=$HISTORY")  # cached is the preset's
 [ "$WARMUP" = 0 ] || RUN+=(--policy-flag "kl_warmup_steps=$WARMUP")
 [ -z "$NORM" ] || RUN+=(--policy-flag "backbone_norm=$NORM")
+case "${PRIOR_TEST:-1}" in 1) ;; 0) RUN+=(--no-prior-test) ;; *) echo "history.sh: PRIOR_TEST=$PRIOR_TEST is not 0 or 1; set PRIOR_TEST=0 to leave the z = 0 tests out" >&2; exit 2 ;; esac
 for stage in $STAGES; do
   case "$stage" in
     record) "$PY" -m experiments.reproduce record --tasks "$TASK" --policies ghcbc ;;  # the default world's demos

@@ -100,3 +100,20 @@ def test_bad_input_fails_in_one_line_before_running_anything(
     assert done.returncode == 2 and calls == []
     (line,) = done.stderr.strip().splitlines()
     assert line.startswith("augmentation.sh: ")
+
+
+def test_the_photometric_arm_reaches_the_suites_darkest_and_brightest_frames(tmp_path: Path) -> None:
+    done, calls = run_sweep("augmentation.sh", tmp_path, AUG="photometric", TASK="basketball", STAGES="train")
+    assert done.returncode == 0, done.stderr
+    (call,) = calls
+    assert call[call.index("--runs-dir") + 1] == "outputs/augmentation/basketball_photometric"
+    tf = _transforms(_train_flags(call))
+    assert set(tf.transforms) == {"brightness", "contrast", "gamma", "patches", "shadow"}
+    frame = torch.full((3, 120, 160), 0.4)
+    frame[:, :, 80:] = 0.5
+    torch.manual_seed(0)
+    means = [tf(frame).mean().item() / frame.mean().item() for _ in range(200)]
+    # The dimmer scene's wrist frame is x0.54 as bright, the plain table's x1.40
+    # (results/basketball_condition_frames.json): some draws go beyond each.
+    assert min(means) < 0.54 and max(means) > 1.40
+    assert all(tf(frame).shape == frame.shape for _ in range(4))

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from experiments.diagnostics import action_lead, gripper_trace, latent_usage, paired_test
+from experiments.diagnostics import action_lead, condition_frames, gripper_trace, latent_usage, paired_test
 from experiments.diagnostics import target_visibility as visibility
 
 from lerobot_ghcbc.constants import WRIST_CAMERA
@@ -303,3 +303,16 @@ def test_each_input_set_adds_only_what_it_names():
         "no_objects": current - objects,
     }
     np.testing.assert_array_equal(inputs(demo, "current+history_length")[:, -1], np.minimum(np.arange(t), 20))
+
+
+def test_condition_frames_sees_the_dimmer_scene_darker_and_the_checker_higher_in_contrast(
+    tmp_path: Path,
+) -> None:
+    out = tmp_path / "frames.json"
+    condition_frames.main(["--task", "basketball", "--episodes", "1", "--output", str(out)])
+    rows = json.loads(out.read_text())["conditions"]
+    assert "unseen_colours" not in rows  # basketball has no random colours to change
+    assert rows["default"]["brightness_ratio"]["mean"] == 1.0
+    assert rows["dimmer"]["brightness_ratio"]["mean"] < 0.8
+    assert rows["brighter"]["brightness_ratio"]["mean"] > 1.05
+    assert rows["table_contrast"]["contrast_ratio"]["mean"] > 1.5

@@ -72,3 +72,18 @@ def test_a_bad_warmup_fails_in_one_line_before_running_anything(tmp_path: Path) 
     assert done.stderr.strip().splitlines() == [
         "history.sh: WARMUP=3e3 is not a whole number of steps; set e.g. WARMUP=3000 (0: none)"
     ]
+
+
+def test_prior_test_0_leaves_the_z0_tests_out_and_a_bad_value_fails_in_one_line(tmp_path: Path) -> None:
+    done, calls = run_sweep("history.sh", tmp_path, STAGES="test", PRIOR_TEST="0")
+    assert done.returncode == 0, done.stderr
+    assert calls[0][:3] == ["-m", "experiments.reproduce", "test"] and "--no-prior-test" in calls[0]
+    (tmp_path / "default").mkdir()
+    done, calls = run_sweep("history.sh", tmp_path / "default", STAGES="test")
+    assert "--no-prior-test" not in calls[0]
+    (tmp_path / "bad").mkdir()
+    done, calls = run_sweep("history.sh", tmp_path / "bad", STAGES="test", PRIOR_TEST="no")
+    assert done.returncode == 2 and calls == []
+    assert done.stderr.strip().splitlines() == [
+        "history.sh: PRIOR_TEST=no is not 0 or 1; set PRIOR_TEST=0 to leave the z = 0 tests out"
+    ]
