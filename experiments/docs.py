@@ -63,6 +63,11 @@ def _dash(x: float | None) -> str:
     return "–" if x is None else f"{x:.2f}"
 
 
+def p_text(p: float) -> str:
+    """A p-value in a table: three decimals, or a bound where those would print 0.000."""
+    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+
+
 def expert_success_table(data: dict[str, Any]) -> str:
     out = [
         "| task | seeds | success | episode length, mean / max (steps at 20 Hz) | largest joint change per step "
@@ -311,7 +316,7 @@ def seeds_table(summary: dict[str, Any]) -> str:
         )
         history = ("–", "–", "–") if not hist else (
             f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} %", f"{hist['discordant'][0]} / {hist['discordant'][1]}",
-            f"{hist['p_value']:.2f}",
+            p_text(hist['p_value']),
         )  # fmt: skip
         rows.append(
             f"| {task} | {pooled['n_seeds']} | {pooled['pc_success']:.0f} % ({pooled['ci95'][0]:.0f}–"
@@ -365,7 +370,7 @@ def seed_tests_table(summary: dict[str, Any]) -> str:
                     round(test["pc_success"] * test["n_episodes"] / 100), test["n_episodes"]
                 )
                 paired = (
-                    (f"{effect['discordant'][0]} / {effect['discordant'][1]}", f"{effect['p_value']:.3f}")
+                    (f"{effect['discordant'][0]} / {effect['discordant'][1]}", p_text(effect["p_value"]))
                     if effect
                     else ("–", "–")
                 )
@@ -507,7 +512,7 @@ def paired_cells(hist: dict[str, Any]) -> tuple[str, str, str]:
     return (
         f"{hist['pc_encoder_z']:.0f} / {hist['pc_zero_z']:.0f} ({hist['n_episodes']})",
         f"{hist['discordant'][0]} / {hist['discordant'][1]}",
-        f"{hist['p_value']:.3f}",
+        p_text(hist["p_value"]),
     )
 
 
@@ -580,7 +585,7 @@ def history_table(files: dict[str, Any]) -> str:
             only = " / ".join(f"{k} {v}" for k, v in d["discordant"].items())
             rows.append(
                 f"| {run} | {a['label']} vs {b['label']} | {d.get('seeds', '–')} | {a['pc_success']:.0f} / {b['pc_success']:.0f} "
-                f"| {d['n_episodes']} | {only} | {d['p_value']:.3f} |"
+                f"| {d['n_episodes']} | {only} | {p_text(d['p_value'])} |"
             )
     return "\n".join(rows) + "\n"
 

@@ -24,7 +24,7 @@ from pathlib import Path
 from experiments.reproduce.collect import copy_portable
 from experiments.reproduce.common import REPO, rel
 from experiments.reproduce.results import write_atomic
-from experiments.reproduce.stats import episode_successes, paired
+from experiments.reproduce.stats import episode_successes, p_stored, paired
 
 
 def eval_file(spec: str, copy_to: Path | None, task: str, policy: str) -> tuple[str, Path]:
@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
         "b": {"label": lb, "eval_info": rel(fb), "pc_success": t.pc_b},
         "n_episodes": t.n_episodes,
         "discordant": {f"{la}_only": t.only_a, f"{lb}_only": t.only_b},
-        "p_value": round(t.p_value, 4),
+        "p_value": p_stored(t.p_value),
         "test": "exact McNemar (two-sided) on the episodes' seeds",
     }
     a.output.parent.mkdir(parents=True, exist_ok=True)

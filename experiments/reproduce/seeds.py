@@ -23,7 +23,7 @@ from experiments.reproduce.common import (
 )
 from experiments.reproduce.evaluate import evaluations, reported_steps
 from experiments.reproduce.results import BASELINES, EvalPoint, read_eval_info, train_hours
-from experiments.reproduce.stats import Paired, mcnemar_exact, paired, pooled, seed_difference
+from experiments.reproduce.stats import Paired, mcnemar_exact, p_stored, paired, pooled, seed_difference
 
 SEED_DIRS = ("eval", "eval_confirm", "test", "test_prior")  # where a seed's eval files are committed
 
@@ -142,7 +142,7 @@ def _effect(pairs: list[Paired]) -> dict[str, Any]:
         "n_episodes": n,
         "n_seeds": len(pairs),
         "discordant": [only_a, only_b],
-        "p_value": round(mcnemar_exact(only_a, only_b), 4),
+        "p_value": p_stored(mcnemar_exact(only_a, only_b)),
         "test": "exact McNemar (two-sided) on seed-paired test episodes, training seeds pooled",
     }
 

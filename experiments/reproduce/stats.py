@@ -49,6 +49,11 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
     return min(1.0, 2 * tail)
 
 
+def p_stored(p: float) -> float:
+    """A p-value as results/ keeps it: three significant digits, so a tiny one is not stored as 0."""
+    return float(f"{p:.3g}")
+
+
 @dataclass(frozen=True)
 class Paired:
     """Two policies (or settings) on the same episodes' seeds."""
@@ -89,7 +94,7 @@ def history_effect(encoder_z: Path, zero_z: Path) -> dict[str, object]:
         "pc_zero_z": t.pc_b,
         "n_episodes": t.n_episodes,
         "discordant": [t.only_a, t.only_b],
-        "p_value": round(t.p_value, 4),
+        "p_value": p_stored(t.p_value),
         "test": "exact McNemar (two-sided) on the episodes' seeds",
     }
 

@@ -83,6 +83,8 @@ PYEOF
                  --eval.n_episodes=100 --eval.batch_size=2 --seed=200000 --output_dir="$out.partial"
                mv "$out.partial" "$out"
              fi
+             # The episodes' seeds and failure categories, which the pairing reads (idempotent).
+             "$PY" -c 'import sys; from pathlib import Path; from experiments.reproduce.evaluate import attach_failures; attach_failures(Path(sys.argv[1]))' "$out"
              "$PY" -m experiments.diagnostics.paired_test --a "encoder_z=$tested" --b "empty_history=$out" \
                --task "$TASK" --policy "$name" --copy-to "results/$TAG" \
                --output "results/$TAG/paired_empty_history${name#ghcbc}.json"

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from experiments.docs import p_text
 from experiments.reproduce import stats
 from experiments.reproduce.results import EvalPoint
 
@@ -87,3 +88,10 @@ def test_the_plateau_can_fail() -> None:
     fell = [_point(s, k, 20) for s, k in ((1000, 0), (2000, 16), (3000, 16), (4000, 8), (5000, 6), (6000, 5))]
     assert not stats.plateaued(fell, chosen)
     assert not stats.plateaued(flat[:2], chosen)  # too few checkpoints to say
+
+
+def test_a_tiny_p_value_is_stored_with_its_digits_and_printed_as_a_bound() -> None:
+    p = stats.mcnemar_exact(56, 0)  # 2 * 0.5**56
+    assert stats.p_stored(p) == 2.78e-17 and stats.p_stored(0.41866) == 0.419
+    assert stats.p_stored(1.0) == 1.0
+    assert p_text(stats.p_stored(p)) == "< 0.001" and p_text(0.0654) == "0.065" and p_text(1.0) == "1.000"
