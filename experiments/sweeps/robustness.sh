@@ -6,6 +6,8 @@
 #   TASK=basketball RUNS="ghcbc_seed1001:013500 row1_seed1001:013500" \
 #     bash experiments/sweeps/robustness.sh
 # RUNS: <run>:<step> pairs under $ROOT/$TASK (the driver's run names; a run without _seed<S> is seed 1000).
+# VARIANT names a setting other than the comparison's in the label, <task>_<policy>_<variant>_seed<S>_step<N>:
+#   ROOT=outputs/history/basketball_free0_beta0_steps7500_frozen_batch_norm RUNS=ghcbc:007500 VARIANT=beta0_steps7500 ...
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
@@ -16,6 +18,8 @@ SEED="${SEED:-200000}"  # test seeds: the checkpoints were chosen on validation 
 OUT="${OUT:-results/robustness.json}"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 TQDM_DELAY="${TQDM_DELAY:-30}"
 BIN="${BIN:-.venv/bin}"
+VARIANT="${VARIANT:-}"
+[[ "$VARIANT" =~ ^[A-Za-z0-9._]*$ ]] || { echo "VARIANT: '$VARIANT' has characters other than letters, digits, '.' and '_'; e.g. VARIANT=beta0_steps7500" >&2; exit 2; }
 for pair in $RUNS; do
   run="${pair%%:*}" step="${pair##*:}"
   [[ "$pair" == *:* && "$step" =~ ^[0-9]+$ ]] || { echo "RUNS: '$pair' is not <run>:<step>, e.g. ghcbc_seed1001:013500" >&2; exit 2; }
@@ -24,6 +28,6 @@ for pair in $RUNS; do
   policy="${run%%_seed*}" seed=1000
   [[ "$run" == *_seed* ]] && seed="${run##*_seed}"
   "$BIN/lerobot-ghcbc-robustness" --policy-path "$ckpt" --task "$TASK" \
-    --label "${TASK}_${policy}_seed${seed}_step$((10#$step))" --n-episodes "$N" --seed "$SEED" \
+    --label "${TASK}_${policy}${VARIANT:+_$VARIANT}_seed${seed}_step$((10#$step))" --n-episodes "$N" --seed "$SEED" \
     --batch-size 1 --device cpu --output "$OUT" --eval-root "outputs/robustness"
 done
