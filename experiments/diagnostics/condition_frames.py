@@ -27,22 +27,17 @@ from lerobot_ghcbc.files import write_atomic
 from lerobot_ghcbc.world import TASKS
 
 
-def wrist_frame(task: str, seed: int, overrides: dict) -> np.ndarray:
-    """The wrist camera's first frame of `seed` under `overrides` (float, 0..255)."""
+def wrist_frames(task: str, seeds: list[int], overrides: dict) -> list[np.ndarray]:
+    """The wrist camera's first frame of each seed under `overrides` (float, 0..255), one world."""
     env = SawyerEnv(task=task, action_space="ee_pose", **overrides)
     try:
-        obs, _ = env.reset(seed=seed)
-        return np.asarray(obs["pixels"]["wrist"], dtype=np.float64)
+        return [np.asarray(env.reset(seed=s)[0]["pixels"]["wrist"], dtype=np.float64) for s in seeds]
     finally:
         env.close()
 
 
 def measure(task: str, seeds: list[int]) -> dict:
-    frames = {
-        name: [wrist_frame(task, s, o) for s in seeds]
-        for name, o in CONDITIONS.items()
-        if applies(name, task)
-    }
+    frames = {name: wrist_frames(task, seeds, o) for name, o in CONDITIONS.items() if applies(name, task)}
     base = frames["default"]
     rows = {}
     for name, imgs in frames.items():
