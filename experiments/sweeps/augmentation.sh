@@ -17,7 +17,9 @@
 #   TASK=sort AUG=shift POLICIES=ghcbc STEPS=15000 bash experiments/sweeps/augmentation.sh
 # NORM (default: each policy's preset) sets --policy.backbone_norm; SEEDS the training seeds;
 # EVAL_JOBS the evaluations run side by side; EVAL_STEPS (default: every checkpoint) the checkpoints
-# validated. Every stage resumes or skips what exists. Two arms side by side, one thread each:
+# validated. BETA and FREE_NATS (default: the preset's) set --policy.kl_weight / --policy.kl_free_nats
+# and name the run (e.g. BETA=0 FREE_NATS=0, the recipe whose history is used: results/history/).
+# Every stage resumes or skips what exists. Two arms side by side, one thread each:
 #   OMP_NUM_THREADS=1 AUG=none ... & OMP_NUM_THREADS=1 AUG=shift ... &
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -42,6 +44,10 @@ esac
 TAG="augmentation/${TASK}_${AUG}"
 [ "$AUG" != shift ] || [ "$SHIFT_PAD" = 6 ] || TAG="${TAG}${SHIFT_PAD}"
 [ -z "${NORM:-}" ] || { FLAGS+=(--policy-flag "backbone_norm=$NORM"); TAG="${TAG}_$NORM"; }
+if [ -n "${BETA:-}${FREE_NATS:-}" ]; then  # both or neither: one without the other is the preset's other half
+  [ -n "${BETA:-}" ] && [ -n "${FREE_NATS:-}" ] || { echo "augmentation.sh: BETA='${BETA:-}' FREE_NATS='${FREE_NATS:-}': set both (e.g. BETA=0 FREE_NATS=0) or neither" >&2; exit 2; }
+  FLAGS+=(--policy-flag "kl_weight=$BETA" --policy-flag "kl_free_nats=$FREE_NATS"); TAG="${TAG}_free${FREE_NATS}_beta$BETA"
+fi
 [ "$STEPS" = 15000 ] || TAG="${TAG}_steps$STEPS"  # another budget is another run, never a resumed one
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"

@@ -92,7 +92,30 @@ def test_eval_steps_and_norm_reach_the_driver_and_the_directory_name(tmp_path: P
     assert calls[-1][calls[-1].index("--runs-dir") + 1] == "outputs/augmentation/sort_none_steps6000"
 
 
-@pytest.mark.parametrize("stage_env", [{"AUG": "crop"}, {"STAGES": "test"}])
+def test_beta_and_free_nats_reach_the_policy_and_name_the_run(tmp_path: Path) -> None:
+    done, calls = run_sweep(
+        "augmentation.sh",
+        tmp_path,
+        AUG="photometric",
+        TASK="basketball",
+        STAGES="train",
+        NORM="frozen_batch_norm",
+        STEPS="7500",
+        BETA="0",
+        FREE_NATS="0",
+    )
+    assert done.returncode == 0, done.stderr
+    (call,) = calls
+    flags = [call[i + 1] for i, arg in enumerate(call) if arg == "--policy-flag"]
+    assert flags == ["backbone_norm=frozen_batch_norm", "kl_weight=0", "kl_free_nats=0"]
+    assert call[call.index("--runs-dir") + 1] == (
+        "outputs/augmentation/basketball_photometric_frozen_batch_norm_free0_beta0_steps7500"
+    )
+
+
+@pytest.mark.parametrize(
+    "stage_env", [{"AUG": "crop"}, {"STAGES": "test"}, {"BETA": "0"}, {"FREE_NATS": "0.5"}]
+)
 def test_bad_input_fails_in_one_line_before_running_anything(
     tmp_path: Path, stage_env: dict[str, str]
 ) -> None:
