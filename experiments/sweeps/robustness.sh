@@ -6,6 +6,7 @@
 #   TASK=basketball RUNS="ghcbc_seed1001:013500 row1_seed1001:013500" \
 #     bash experiments/sweeps/robustness.sh
 # RUNS: <run>:<step> pairs under $ROOT/$TASK (the driver's run names; a run without _seed<S> is seed 1000).
+# SEED=100000 runs the validation seeds into results/robustness_validation.json (choosing on the suite).
 # VARIANT names a setting other than the comparison's in the label, <task>_<policy>_<variant>_seed<S>_step<N>:
 #   ROOT=outputs/history/basketball_free0_beta0_steps7500_frozen_batch_norm RUNS=ghcbc:007500 VARIANT=beta0_steps7500 ...
 set -euo pipefail
@@ -15,7 +16,12 @@ ROOT="${ROOT:-outputs/basketball_frozen_batch_norm}"
 RUNS="${RUNS:-ghcbc_seed1001:013500 row1_seed1001:013500}"
 N="${N:-20}"
 SEED="${SEED:-200000}"  # test seeds: the checkpoints were chosen on validation before
-OUT="${OUT:-results/robustness.json}"
+# Validation seeds (SEED=100000, to choose a recipe on the suite) keep their own table and runs, so the
+# test-seed table results/robustness.json only ever holds test seeds.
+if [ "$SEED" = 200000 ]; then SUITE=robustness; else SUITE=robustness_validation; fi
+OUT="${OUT:-results/$SUITE.json}"
+EVAL_ROOT="${EVAL_ROOT:-outputs/$SUITE}"
+[ "$SEED" = 200000 ] || [ "$OUT" != results/robustness.json ] || { echo "OUT: results/robustness.json holds test seeds only, not SEED=$SEED; leave OUT unset (results/robustness_validation.json)" >&2; exit 2; }
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 TQDM_DELAY="${TQDM_DELAY:-30}"
 BIN="${BIN:-.venv/bin}"
 VARIANT="${VARIANT:-}"
@@ -29,5 +35,5 @@ for pair in $RUNS; do
   [[ "$run" == *_seed* ]] && seed="${run##*_seed}"
   "$BIN/lerobot-ghcbc-robustness" --policy-path "$ckpt" --task "$TASK" \
     --label "${TASK}_${policy}${VARIANT:+_$VARIANT}_seed${seed}_step$((10#$step))" --n-episodes "$N" --seed "$SEED" \
-    --batch-size 1 --device cpu --output "$OUT" --eval-root "outputs/robustness"
+    --batch-size 1 --device cpu --output "$OUT" --eval-root "$EVAL_ROOT"
 done

@@ -37,6 +37,12 @@ def test_each_run_is_labelled_by_task_policy_variant_seed_and_step(tmp_path: Pat
         "basketball_row1_beta0_steps7500_seed1002_step13500",
     ]
     assert calls[0][calls[0].index("--seed") + 1] == "200000"  # test seeds: chosen on validation before
+    assert calls[0][calls[0].index("--output") + 1] == "results/robustness.json"
+    # Validation seeds choose a recipe: their own table, never the test-seed one.
+    done, calls = _run(tmp_path, RUNS="ghcbc:007500", SEED="100000")
+    assert done.returncode == 0, done.stderr
+    assert calls[-1][calls[-1].index("--output") + 1] == "results/robustness_validation.json"
+    assert calls[-1][calls[-1].index("--eval-root") + 1] == "outputs/robustness_validation"
     done, calls = _run(tmp_path, RUNS="ghcbc:007500")
     assert (
         done.returncode == 0
@@ -47,8 +53,16 @@ def test_each_run_is_labelled_by_task_policy_variant_seed_and_step(tmp_path: Pat
 def test_a_missing_checkpoint_or_a_bad_variant_fails_in_one_line_before_running_anything(
     tmp_path: Path,
 ) -> None:
-    for env in ({"RUNS": "ghcbc:009000"}, {"RUNS": "ghcbc:007500", "VARIANT": "beta 0"}, {"RUNS": "ghcbc"}):
+    (tmp_path / "runs" / "basketball" / "ghcbc" / "checkpoints" / "007500" / "pretrained_model").mkdir(
+        parents=True
+    )
+    for env, argument in (
+        ({"RUNS": "ghcbc:009000"}, "RUNS"),
+        ({"RUNS": "ghcbc:007500", "VARIANT": "beta 0"}, "VARIANT"),
+        ({"RUNS": "ghcbc"}, "RUNS"),
+        ({"RUNS": "ghcbc:007500", "SEED": "100000", "OUT": "results/robustness.json"}, "OUT"),
+    ):
         done, calls = _run(tmp_path, **env)
         assert done.returncode == 2 and calls == []
         (line,) = done.stderr.strip().splitlines()
-        assert line.startswith(("RUNS: ", "VARIANT: "))
+        assert line.startswith(f"{argument}: ")
