@@ -462,8 +462,11 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
             continue
         for task, entries in data.items():
             arm = re.sub(r"_steps\d+$", "", m["arm"].removeprefix(f"{task}_"))  # `steps` has it
+            kl = re.search(r"_free(?P<free>[^_]+)_beta(?P<beta>[^_]+)$", arm)  # BETA/FREE_NATS set
+            arm = arm[: kl.start()] if kl else arm
             norm = next((n for n in BACKBONE_NORMS if arm.endswith(f"_{n}")), None)
             arm = arm.removesuffix(f"_{norm}") if norm else arm
+            arm = f"{arm}, β = {kl['beta']}, free nats {kl['free']}" if kl else arm
             for pol, r in entries.items():
                 curve = curve_cell(r)
                 lo, hi = r["ci95_best"]

@@ -204,10 +204,15 @@ def test_augmentation_table_names_each_arm_its_trunk_norm_and_its_best_validatio
                 "ghcbc": {**entry([0.0, 5.0], 6000, 2.0), "reproduce": "train --steps 15000 --batch-size 8"}
             }
         },
+        "results/augmentation/basketball_photometric_frozen_batch_norm_free0_beta0_steps7500/summary.json": {
+            "basketball": {"ghcbc": entry([0.0, 40.0], 6000, 1.1)}
+        },
         "results/cameras/wrist/summary.json": {"basketball": {"ghcbc": entry([0.0, 0.0], 3000, 1.0)}},
     }
     rows = docs.augmentation_table(summaries).splitlines()[2:]
     assert rows == [
+        "| basketball | ghcbc | photometric, β = 0, free nats 0 | frozen_batch_norm | 6000 | 3000: 0, 6000: 40 "
+        "| 40 (30–70) @6000 | 1.10 |",
         "| basketball | ghcbc | shift | frozen_batch_norm | 6000 | 3000: 10, 6000: 50 | 50 (30–70) @6000 | 1.31 |",
         "| push_button | act | shift8 | preset | 6000 | 3000: 90, 6000: 85 | 90 (30–70) @3000 | 0.20 |",
         "| sort | ghcbc | none | preset | 6000 of 15000 (unfinished) | 3000: 0, 6000: 5 | 5 (30–70) @6000 | 2.00 |",
