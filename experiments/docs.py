@@ -641,6 +641,8 @@ TABLES = {
         Table("listing", SUMMARY, res.listing_table),
         Table("expert_success", "results/expert_success.json", expert_success_table),
         Table("robustness", "results/robustness.json", robustness_table),
+        # The same suite on validation seeds (robustness.sh SEED=100000): where a recipe is chosen.
+        Table("robustness_validation", "results/robustness_validation.json", robustness_table),
         Table("recipe", "results/recipe.json", lambda d: recipe_table.markdown(d["variants"])),
         Table("inference_variants", "results/basketball_inference_variants.json", robustness_table),
         Table("end_to_end", "results/benchmarks.json", end_to_end_table),
@@ -673,6 +675,7 @@ WHOLE_FILES = {
     "results/table.md": Table("table", SUMMARY, res.markdown_table),
     "results/recipe.md": TABLES["recipe"],
     "results/robustness.md": TABLES["robustness"],
+    "results/robustness_validation.md": TABLES["robustness_validation"],
     "results/basketball_inference_variants.md": TABLES["inference_variants"],
     **{
         f"results/{name}/table.md": Table(name, f"results/{name}/summary.json", res.markdown_table)

@@ -49,7 +49,7 @@ def test_suite_writes_results_and_table(checkpoint, tmp_path: Path) -> None:
         assert {r["lighting"] for r in lines} == {"dimmer" if condition == "dimmer" else "default"}
         assert {tuple(r["image_size"]) for r in lines} == {(32, 40)}  # rendered at the checkpoint's size
     table = output.with_suffix(".md").read_text()
-    assert "| tiny | push_button | 3 | 0 | " in table
+    assert f"| tiny | push_button | {SEED}.. | 3 | 0 | " in table
 
 
 def test_conditions_that_change_nothing_are_skipped() -> None:

@@ -149,8 +149,8 @@ def table(results: dict[str, Any]) -> str:
     lines = [
         "Success % per robustness condition (`lerobot-ghcbc-robustness`; same seeds in every column).",
         "",
-        "| checkpoint | task | episodes | " + " | ".join(names) + " |",
-        "|---|---|---|" + "---|" * len(names),
+        "| checkpoint | task | seeds | episodes | " + " | ".join(names) + " |",
+        "|---|---|---|---|" + "---|" * len(names),
     ]
     for label, tasks in results.items():
         for task, entry in tasks.items():
@@ -158,7 +158,10 @@ def table(results: dict[str, Any]) -> str:
             for name in names:
                 row = entry.get("conditions", {}).get(name)
                 cells.append("" if row is None else "n/a" if "skipped" in row else f"{row['pc_success']:.0f}")
-            lines.append(f"| {label} | {task} | {entry['n_episodes']} | " + " | ".join(cells) + " |")
+            seeds = f"{entry['seed']}.."  # validation (100000..) or test (200000..) seeds
+            lines.append(
+                f"| {label} | {task} | {seeds} | {entry['n_episodes']} | " + " | ".join(cells) + " |"
+            )
     return "\n".join(lines) + "\n"
 
 
