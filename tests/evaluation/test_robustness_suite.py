@@ -102,3 +102,39 @@ def test_a_rerun_keeps_measured_conditions_and_a_new_checkpoint_replaces_the_ent
     entry = suite(other, ["dimmer"])
     assert ran == ["default", "dimmer", "dimmer"] and list(entry["conditions"]) == ["dimmer"]
     assert json.loads(output.read_text())["tiny"]["push_button"]["checkpoint"] == str(other)
+
+
+def test_two_suites_side_by_side_keep_each_others_rows(
+    checkpoint, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Each write merges into the file as it is on disk: a suite that started before another's
+    later conditions were written never writes back the stale copy it read at start."""
+    from lerobot_ghcbc.evaluation import robustness
+
+    output, evals = tmp_path / "robustness.json", tmp_path / "evals"
+    ckpt = checkpoint("ghcbc", "ee_pose")
+
+    def other_suite_writes() -> None:  # suite "a" measures one more condition meanwhile
+        data = json.loads(output.read_text())
+        data["a"]["push_button"]["conditions"]["dimmer"] = {"pc_success": 40.0, "n_episodes": 1}
+        output.write_text(json.dumps(data))
+
+    def fake_eval(cmd: list[str], **_: object) -> object:
+        other_suite_writes()
+        return type("Done", (), {"returncode": 0, "stderr": ""})()
+
+    def fake_outcomes(out: Path) -> dict:
+        return {
+            "overall": {"pc_success": 100.0, "n_episodes": 1},
+            "ghcbc_outcomes": {"failures": {}, "timeout_over_goal": None, "episodes": []},
+        }
+
+    a = {"checkpoint": "x", "seed": SEED, "n_episodes": 1, "conditions": {"default": {"pc_success": 50.0}}}
+    output.write_text(json.dumps({"a": {"push_button": a}}))
+    monkeypatch.setattr(robustness.subprocess, "run", fake_eval)
+    monkeypatch.setattr(robustness, "attach_outcomes", fake_outcomes)
+    robustness.run_suite(ckpt, "b", "push_button", 1, SEED, output, evals, ["default"])
+    data = json.loads(output.read_text())
+    assert set(data["a"]["push_button"]["conditions"]) == {"default", "dimmer"}  # a's later row kept
+    assert data["b"]["push_button"]["conditions"]["default"]["pc_success"] == 100.0
+    assert "| a | push_button |" in output.with_suffix(".md").read_text()

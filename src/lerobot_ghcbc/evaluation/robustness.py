@@ -25,7 +25,7 @@ from lerobot_ghcbc.envs.checkpoint_fit import read_checkpoint
 from lerobot_ghcbc.envs.perturbations import COLOURED_TASKS
 from lerobot_ghcbc.errors import HelpFormatter, fail
 from lerobot_ghcbc.evaluation.failures import attach_outcomes
-from lerobot_ghcbc.files import write_atomic
+from lerobot_ghcbc.files import locked, write_atomic
 from lerobot_ghcbc.world import TASKS, check_choice
 
 # Condition name -> --env.* overrides (the default scene first: every other row is read against it).
@@ -138,9 +138,18 @@ def run_suite(
             "date": time.strftime("%Y-%m-%d"),
             "eval_dir": str(out),
         }
+        save(output, label, task, entry)
+    return entry
+
+
+def save(output: Path, label: str, task: str, entry: dict[str, Any]) -> None:
+    """This label's entry into ``output`` as it is on disk now (another suite side by side may have
+    written since this one started), and the table of all entries beside it."""
+    with locked(output):
+        results = json.loads(output.read_text()) if output.exists() else {}
+        results.setdefault(label, {})[task] = entry
         write_atomic(output, json.dumps(results, indent=2) + "\n")
         write_atomic(output.with_suffix(".md"), table(results))
-    return entry
 
 
 def table(results: dict[str, Any]) -> str:
