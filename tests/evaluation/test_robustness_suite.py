@@ -114,9 +114,12 @@ def test_two_suites_side_by_side_keep_each_others_rows(
     output, evals = tmp_path / "robustness.json", tmp_path / "evals"
     ckpt = checkpoint("ghcbc", "ee_pose")
 
-    def other_suite_writes() -> None:  # suite "a" measures one more condition meanwhile
+    meanwhile = ["a", "dimmer"]  # the other call's label and the condition it writes during an eval
+
+    def other_suite_writes() -> None:
         data = json.loads(output.read_text())
-        data["a"]["push_button"]["conditions"]["dimmer"] = {"pc_success": 40.0, "n_episodes": 1}
+        label, condition = meanwhile
+        data[label]["push_button"]["conditions"][condition] = {"pc_success": 40.0, "n_episodes": 1}
         output.write_text(json.dumps(data))
 
     def fake_eval(cmd: list[str], **_: object) -> object:
@@ -138,3 +141,16 @@ def test_two_suites_side_by_side_keep_each_others_rows(
     assert set(data["a"]["push_button"]["conditions"]) == {"default", "dimmer"}  # a's later row kept
     assert data["b"]["push_button"]["conditions"]["default"]["pc_success"] == 100.0
     assert "| a | push_button |" in output.with_suffix(".md").read_text()
+    # Two calls of one label splitting the conditions: each keeps the rows the other writes meanwhile.
+    meanwhile[:] = ["b", "brighter"]
+    entry = robustness.run_suite(ckpt, "b", "push_button", 1, SEED, output, evals, ["dimmer"])
+    assert set(entry["conditions"]) == {"default", "brighter", "dimmer"}
+    assert set(json.loads(output.read_text())["b"]["push_button"]["conditions"]) == {
+        "default",
+        "brighter",
+        "dimmer",
+    }
+    # Another checkpoint under the label is another measurement: it replaces the entry, merges nothing.
+    other = Path(shutil.copytree(ckpt, tmp_path / "other" / "pretrained_model"))
+    entry = robustness.run_suite(other, "b", "push_button", 1, SEED, output, evals, ["dimmer"])
+    assert list(entry["conditions"]) == ["dimmer"]

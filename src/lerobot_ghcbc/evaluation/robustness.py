@@ -43,6 +43,10 @@ CONDITIONS: dict[str, dict[str, Any]] = {
 }
 
 
+# What makes two runs of a label one measurement (their rows may be merged); anything else replaces it.
+WHAT = ("checkpoint", "seed", "n_episodes", "lerobot_eval_args")
+
+
 def applies(condition: str, task: str) -> bool:
     """Whether ``condition`` changes anything in ``task`` (basketball has no random colours)."""
     return CONDITIONS[condition].get("distractor_colours") != "unseen" or task in COLOURED_TASKS
@@ -103,7 +107,7 @@ def run_suite(
         "lerobot_eval_args": list(extra or []),  # e.g. inference settings: part of what was measured
     }
     entry = results.setdefault(label, {}).setdefault(task, {})
-    if any(entry.get(key) != value for key, value in what.items()):
+    if any(entry.get(key) != what[key] for key in WHAT):
         entry.clear()
     entry.update({**what, "date": time.strftime("%Y-%m-%d")})
     rows = entry.setdefault("conditions", {})
@@ -143,11 +147,17 @@ def run_suite(
 
 
 def save(output: Path, label: str, task: str, entry: dict[str, Any]) -> None:
-    """This label's entry into ``output`` as it is on disk now (another suite side by side may have
-    written since this one started), and the table of all entries beside it."""
+    """This label's entry into ``output`` as it is on disk now, and the table of all entries beside it.
+    Another suite side by side may have written since this one started: its other labels are kept,
+    and so are its rows of this label when both measure the same checkpoint, seeds and arguments
+    (e.g. two calls splitting the conditions)."""
     with locked(output):
         results = json.loads(output.read_text()) if output.exists() else {}
-        results.setdefault(label, {})[task] = entry
+        on_disk = results.setdefault(label, {}).get(task) or {}
+        if all(on_disk.get(key) == entry.get(key) for key in WHAT):  # the same measurement, other rows
+            for condition, row in on_disk.get("conditions", {}).items():
+                entry["conditions"].setdefault(condition, row)  # in place: the caller goes on with it
+        results[label][task] = entry
         write_atomic(output, json.dumps(results, indent=2) + "\n")
         write_atomic(output.with_suffix(".md"), table(results))
 
