@@ -9,6 +9,10 @@
 #       bash experiments/sweeps/frozen_trunk.sh
 # FREEZE=false continues FROM the same way with the trunk training (the control at equal steps).
 # SEEDS, EVAL_JOBS and EVAL_STEPS as in augmentation.sh. Every stage resumes or skips what exists.
+# Once a recipe is chosen on validation, CHOSEN=1 STAGES="test collect empty" tests it: the checkpoint
+# chosen on validation on the test seeds (100 episodes, seeds 200000..), then with an empty history
+# (experiments/sweeps/empty_history.sh, the control at beta = 0; no z = 0 test). Without CHOSEN=1
+# both stages are refused, so a sweep never reaches the test seeds by accident.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
@@ -37,7 +41,11 @@ RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --train-seeds $SEEDS --ev
 [ -z "${EVAL_STEPS:-}" ] || RUN+=(--eval-steps $EVAL_STEPS)
 for stage in $STAGES; do
   case "$stage" in
-    test) echo "frozen_trunk.sh: these runs choose a recipe on validation seeds; test the chosen recipe with the driver" >&2; exit 2 ;;
+    test|empty) [ "${CHOSEN:-0}" = 1 ] || {
+      echo "frozen_trunk.sh: STAGES=$stage reaches the test seeds; these runs choose a recipe on validation seeds, so set CHOSEN=1 only for the recipe chosen there (docs/experiments.md names the rule)" >&2; exit 2; }
+      if [ "$stage" = test ]; then "$PY" -m experiments.reproduce test "${RUN[@]}" --no-prior-test
+      else TASK="$TASK" SEEDS="$SEEDS" RUNS="outputs/$DIR" RESULTS="results/$DIR" PYTHON="$PY" bash experiments/sweeps/empty_history.sh
+      fi ;;
     *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
   esac
 done

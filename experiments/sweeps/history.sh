@@ -19,10 +19,8 @@
 # The run's directories carry the step count: the cosine schedule depends on it. PRIOR_TEST=0 leaves
 # the z = 0 tests out of the test stage (the driver's --no-prior-test; a later run with the default
 # adds them): at beta = 0 the empty-history stage is the control that counts, so it goes first.
-# Stage `empty` (after `test collect`): each seed's selected checkpoint on the same test seeds with
-# z from an empty history at every step (--policy.latent_empty_history_at_inference=true), paired
-# with its test by episode (experiments/diagnostics/paired_test.py): with BETA=0, z = 0 is an input
-# the decoder never saw, so this is the control that isolates the history's content.
+# Stage `empty` (after `test collect`): experiments/sweeps/empty_history.sh on each seed's selected
+# checkpoint, the same test seeds with z from an empty history, paired with its test by episode.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
@@ -64,31 +62,8 @@ for stage in $STAGES; do
               "$PY" -m experiments.diagnostics.latent_usage --run "outputs/$TAG/$TASK/$name" \
                 --root "data/${TASK}_ee_pose" --output "$out"
             done ;;
-    empty) for seed in $SEEDS; do
-             name=ghcbc; [ "$seed" = 1000 ] || name="ghcbc_seed$seed"
-             read -r step tested < <("$PY" - "results/$TAG/summary.json" "$TASK" "$seed" 2>/dev/null <<'PYEOF'
-import json, sys
-summary = json.load(open(sys.argv[1]))[sys.argv[2]]["ghcbc"]
-entry = next(e for e in summary["per_seed"] if e["seed"] == int(sys.argv[3]))
-print(entry["selected_step"], entry["test"]["eval_info"])
-PYEOF
-             ) || { echo "history.sh: no tested checkpoint of seed $seed in results/$TAG/summary.json; run STAGES=\"test collect\" first" >&2; exit 2; }
-             out="outputs/$TAG/$TASK/$name/test_empty_history/$(printf %06d "$step")"
-             if [ ! -f "$out/eval_info.json" ]; then
-               rm -rf "$out.partial"
-               "$PY" -m lerobot.scripts.lerobot_eval \
-                 --policy.path="outputs/$TAG/$TASK/$name/checkpoints/$(printf %06d "$step")/pretrained_model" \
-                 --policy.latent_empty_history_at_inference=true --policy.device=cpu \
-                 --env.type=ghcbc_sawyer --env.task="$TASK" --env.action_space=ee_pose \
-                 --eval.n_episodes=100 --eval.batch_size=2 --seed=200000 --output_dir="$out.partial"
-               mv "$out.partial" "$out"
-             fi
-             # The episodes' seeds and failure categories, which the pairing reads (idempotent).
-             "$PY" -c 'import sys; from pathlib import Path; from experiments.reproduce.evaluate import attach_failures; attach_failures(Path(sys.argv[1]))' "$out"
-             "$PY" -m experiments.diagnostics.paired_test --a "encoder_z=$tested" --b "empty_history=$out" \
-               --task "$TASK" --policy "$name" --copy-to "results/$TAG" \
-               --output "results/$TAG/paired_empty_history${name#ghcbc}.json"
-           done ;;
+    empty) TASK="$TASK" SEEDS="$SEEDS" RUNS="outputs/$TAG" RESULTS="results/$TAG" PYTHON="$PY" \
+             bash experiments/sweeps/empty_history.sh ;;  # the control that counts at beta = 0
     *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
   esac
 done

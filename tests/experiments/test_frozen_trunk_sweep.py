@@ -64,10 +64,30 @@ def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, 
         ({"FROM": "/nowhere", "TAG": "x"}, "FROM=/nowhere is not a GHCBC checkpoint"),
         ({"TAG": "a b"}, "TAG=a b must name the stage-1 run"),
         ({"TAG": "x", "FREEZE": "yes"}, "FREEZE=yes is not true or false"),
-        ({"TAG": "x", "STAGES": "test"}, "test the chosen recipe with the driver"),
+        ({"TAG": "x", "STAGES": "test"}, "STAGES=test reaches the test seeds"),
+        ({"TAG": "x", "STAGES": "empty", "CHOSEN": "yes"}, "set CHOSEN=1 only for the recipe chosen"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(tmp_path: Path, checkpoint: Path, env: dict, message: str) -> None:
     done, calls = run_sweep("frozen_trunk.sh", tmp_path, **{"FROM": str(checkpoint), **env})
     assert done.returncode == 2 and calls == []
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_a_chosen_recipe_is_tested_without_z0_then_against_an_empty_history(
+    tmp_path: Path, checkpoint: Path
+) -> None:
+    done, calls = run_sweep(
+        "frozen_trunk.sh", tmp_path, FROM=str(checkpoint), TAG="none6000", STAGES="test empty", CHOSEN="1"
+    )
+    # The test goes to the driver without its z = 0 tests; the empty stage then reads the summary,
+    # which the recording python cannot, so it stops there in one line naming what to run first.
+    assert done.returncode == 2
+    test, summary_read = calls
+    assert test[:3] == ["-m", "experiments.reproduce", "test"] and "--no-prior-test" in test
+    assert test[test.index("--runs-dir") + 1] == "outputs/frozen_trunk/basketball_none6000_frozen_steps6000"
+    assert summary_read[:2] == ["-", "results/frozen_trunk/basketball_none6000_frozen_steps6000/summary.json"]
+    assert done.stderr.strip().splitlines() == [
+        "empty_history.sh: no tested checkpoint of seed 1000 in "
+        "results/frozen_trunk/basketball_none6000_frozen_steps6000/summary.json; run the test and collect stages first"
+    ]

@@ -87,3 +87,19 @@ def test_prior_test_0_leaves_the_z0_tests_out_and_a_bad_value_fails_in_one_line(
     assert done.stderr.strip().splitlines() == [
         "history.sh: PRIOR_TEST=no is not 0 or 1; set PRIOR_TEST=0 to leave the z = 0 tests out"
     ]
+
+
+def test_the_empty_stage_reads_the_runs_summary_and_refuses_in_one_line_without_a_test(
+    tmp_path: Path,
+) -> None:
+    done, calls = run_sweep("history.sh", tmp_path, STAGES="empty", FREE_NATS="0", BETA="0")
+    assert done.returncode == 2
+    (summary_read,) = calls
+    assert summary_read[:2] == ["-", "results/history/basketball_free0_beta0_steps15000/summary.json"]
+    assert done.stderr.strip().splitlines() == [
+        "empty_history.sh: no tested checkpoint of seed 1000 in "
+        "results/history/basketball_free0_beta0_steps15000/summary.json; run the test and collect stages first"
+    ]
+    done, calls = run_sweep("empty_history.sh", tmp_path, RUNS="")
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
+    assert "RUNS=<unset>" in done.stderr and calls == [summary_read]  # nothing new ran
