@@ -9,6 +9,8 @@
 # SEED=100000 runs the validation seeds into results/robustness_validation.json (choosing on the suite).
 # VARIANT names a setting other than the comparison's in the label, <task>_<policy>_<variant>_seed<S>_step<N>:
 #   ROOT=outputs/history/basketball_free0_beta0_steps7500_frozen_batch_norm RUNS=ghcbc:007500 VARIANT=beta0_steps7500 ...
+# CONDITIONS (default: all) runs a subset, so one suite can be split over calls side by side; rows of
+# one label from calls with the same checkpoint, seeds and episodes are kept together.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TASK="${TASK:-basketball}"
@@ -35,5 +37,5 @@ for pair in $RUNS; do
   [[ "$run" == *_seed* ]] && seed="${run##*_seed}"
   "$BIN/lerobot-ghcbc-robustness" --policy-path "$ckpt" --task "$TASK" \
     --label "${TASK}_${policy}${VARIANT:+_$VARIANT}_seed${seed}_step$((10#$step))" --n-episodes "$N" --seed "$SEED" \
-    --batch-size 1 --device cpu --output "$OUT" --eval-root "$EVAL_ROOT"
+    --batch-size 1 --device cpu --output "$OUT" --eval-root "$EVAL_ROOT" ${CONDITIONS:+--conditions $CONDITIONS}
 done

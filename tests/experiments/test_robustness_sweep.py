@@ -48,6 +48,11 @@ def test_each_run_is_labelled_by_task_policy_variant_seed_and_step(tmp_path: Pat
         done.returncode == 0
         and calls[-1][calls[-1].index("--label") + 1] == "basketball_ghcbc_seed1000_step7500"
     )
+    assert "--conditions" not in calls[-1]  # every condition by default
+    # A subset, so that one suite can be split over calls side by side under one label.
+    done, calls = _run(tmp_path, RUNS="ghcbc:007500", CONDITIONS="default table_plain")
+    assert done.returncode == 0, done.stderr
+    assert calls[-1][calls[-1].index("--conditions") :] == ["--conditions", "default", "table_plain"]
 
 
 def test_a_missing_checkpoint_or_a_bad_variant_fails_in_one_line_before_running_anything(
