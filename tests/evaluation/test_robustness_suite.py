@@ -58,6 +58,17 @@ def test_conditions_that_change_nothing_are_skipped() -> None:
     assert CONDITIONS["default"] == {} and next(iter(CONDITIONS)) == "default"
 
 
+def test_the_table_marks_what_does_not_apply_apart_from_what_was_not_measured() -> None:
+    from lerobot_ghcbc.evaluation.robustness import table
+
+    # A basketball suite split over calls with --conditions never writes an unseen_colours row.
+    entry = {"seed": SEED, "n_episodes": 20, "conditions": {"default": {"pc_success": 75.0}}}
+    (row,) = [line for line in table({"x": {"basketball": entry}}).splitlines() if line.startswith("| x ")]
+    cells = [c.strip() for c in row.strip("|").split("|")][4:]
+    assert cells[0] == "75" and cells[list(CONDITIONS).index("unseen_colours")] == "n/a"
+    assert cells[list(CONDITIONS).index("dimmer")] == ""  # applies, not measured yet
+
+
 def test_bad_condition_is_a_usage_error(checkpoint, capsys: pytest.CaptureFixture) -> None:
     ckpt = checkpoint("ghcbc", "ee_pose")
     assert main(["--policy-path", str(ckpt), "--task", "push_button", "--conditions", "fog"]) == 2

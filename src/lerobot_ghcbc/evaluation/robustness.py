@@ -176,7 +176,10 @@ def table(results: dict[str, Any]) -> str:
             cells = []
             for name in names:
                 row = entry.get("conditions", {}).get(name)
-                cells.append("" if row is None else "n/a" if "skipped" in row else f"{row['pc_success']:.0f}")
+                if not applies(name, task) or (row is not None and "skipped" in row):
+                    cells.append("n/a")  # also where a call with --conditions never reached it
+                else:
+                    cells.append("" if row is None else f"{row['pc_success']:.0f}")  # "": not measured
             seeds = f"{entry['seed']}.."  # validation (100000..) or test (200000..) seeds
             lines.append(
                 f"| {label} | {task} | {seeds} | {entry['n_episodes']} | " + " | ".join(cells) + " |"
