@@ -8,6 +8,7 @@
 #   TASK=basketball FROM=outputs/<run>/checkpoints/006000/pretrained_model TAG=none6000 STEPS=6000 \
 #       bash experiments/sweeps/frozen_trunk.sh
 # FREEZE=false continues FROM the same way with the trunk training (the control at equal steps).
+# POLICY (default ghcbc) is FROM's policy, e.g. POLICY=row1 for the same two stages on a baseline.
 # SEEDS, EVAL_JOBS and EVAL_STEPS as in augmentation.sh. Every stage resumes or skips what exists.
 # Once a recipe is chosen on validation, CHOSEN=1 STAGES="test collect empty" tests it: the checkpoint
 # chosen on validation on the test seeds (100 episodes, seeds 200000..), then with an empty history
@@ -20,6 +21,7 @@ STEPS="${STEPS:-6000}"
 SEEDS="${SEEDS:-1000}"
 EVAL_JOBS="${EVAL_JOBS:-1}"
 FREEZE="${FREEZE:-true}"
+POLICY="${POLICY:-ghcbc}"
 STAGES="${STAGES:-train evaluate collect}"
 FROM="${FROM:-}"
 TAG="${TAG:-}"
@@ -35,17 +37,24 @@ esac
 DIR="frozen_trunk/${TASK}_${TAG}_${ARM}_steps$STEPS"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
-RUN=(--tasks "$TASK" --policies ghcbc --steps "$STEPS" --train-seeds $SEEDS --eval-jobs "$EVAL_JOBS"
+RUN=(--tasks "$TASK" --policies "$POLICY" --steps "$STEPS" --train-seeds $SEEDS --eval-jobs "$EVAL_JOBS"
      --confirm-episodes 0 --runs-dir "outputs/$DIR" --results-dir "results/$DIR"
      --init-from "$FROM" --policy-flag "freeze_backbone=$FREEZE")
 [ -z "${EVAL_STEPS:-}" ] || RUN+=(--eval-steps $EVAL_STEPS)
+# Refused before anything runs: the test seeds only for a chosen recipe, the history only for GHCBC.
 for stage in $STAGES; do
   case "$stage" in
     test|empty) [ "${CHOSEN:-0}" = 1 ] || {
-      echo "frozen_trunk.sh: STAGES=$stage reaches the test seeds; these runs choose a recipe on validation seeds, so set CHOSEN=1 only for the recipe chosen there (docs/experiments.md names the rule)" >&2; exit 2; }
-      if [ "$stage" = test ]; then "$PY" -m experiments.reproduce test "${RUN[@]}" --no-prior-test
-      else TASK="$TASK" SEEDS="$SEEDS" RUNS="outputs/$DIR" RESULTS="results/$DIR" PYTHON="$PY" bash experiments/sweeps/empty_history.sh
-      fi ;;
+      echo "frozen_trunk.sh: STAGES=$stage reaches the test seeds; these runs choose a recipe on validation seeds, so set CHOSEN=1 only for the recipe chosen there (docs/experiments.md names the rule)" >&2; exit 2; } ;;&
+    empty) [ "$POLICY" = ghcbc ] || {
+      echo "frozen_trunk.sh: STAGES=empty needs GHCBC's history, not POLICY=$POLICY; leave it out for $POLICY" >&2; exit 2; } ;;
+  esac
+done
+for stage in $STAGES; do
+  case "$stage" in
+    test) "$PY" -m experiments.reproduce test "${RUN[@]}" --no-prior-test ;;
+    empty) TASK="$TASK" SEEDS="$SEEDS" RUNS="outputs/$DIR" RESULTS="results/$DIR" PYTHON="$PY" \
+             bash experiments/sweeps/empty_history.sh ;;
     *) "$PY" -m experiments.reproduce "$stage" "${RUN[@]}" ;;
   esac
 done

@@ -47,6 +47,21 @@ def test_the_frozen_stage_starts_from_the_checkpoint_in_its_own_directories(
         assert call[call.index("--eval-steps") + 1 :][:2] == ["1200", "3000"]
 
 
+def test_a_baseline_gets_the_same_stage(tmp_path: Path, checkpoint: Path) -> None:
+    done, calls = run_sweep(
+        "frozen_trunk.sh",
+        tmp_path,
+        FROM=str(checkpoint),
+        TAG="photometric7500",
+        POLICY="row1",
+        STAGES="train",
+    )
+    assert done.returncode == 0, done.stderr
+    (call,) = calls
+    assert call[call.index("--policies") + 1] == "row1"
+    assert call[call.index("--init-from") + 1] == str(checkpoint)
+
+
 def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, checkpoint: Path) -> None:
     done, calls = run_sweep(
         "frozen_trunk.sh", tmp_path, FROM=str(checkpoint), TAG="none6000", FREEZE="false", STAGES="train"
@@ -65,7 +80,8 @@ def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, 
         ({"TAG": "a b"}, "TAG=a b must name the stage-1 run"),
         ({"TAG": "x", "FREEZE": "yes"}, "FREEZE=yes is not true or false"),
         ({"TAG": "x", "STAGES": "test"}, "STAGES=test reaches the test seeds"),
-        ({"TAG": "x", "STAGES": "empty", "CHOSEN": "yes"}, "set CHOSEN=1 only for the recipe chosen"),
+        ({"TAG": "x", "STAGES": "train test", "CHOSEN": "yes"}, "set CHOSEN=1 only for the recipe chosen"),
+        ({"TAG": "x", "STAGES": "test empty", "CHOSEN": "1", "POLICY": "row1"}, "not POLICY=row1"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(tmp_path: Path, checkpoint: Path, env: dict, message: str) -> None:
