@@ -486,23 +486,25 @@ FROZEN_TRUNK_RUN = re.compile(
 def frozen_trunk_table(summaries: dict[str, Any]) -> str:
     """Issue 33 item 1, one row per second stage of experiments/sweeps/frozen_trunk.sh: the stage-1
     run it starts from, whether its trunk trains, its validation curve (steps counted from the
-    stage's own start), its best checkpoint with the Wilson interval and its training hours."""
+    stage's own start), its best checkpoint with the Wilson interval and its training hours, its own
+    and its first stage's up to the checkpoint it started from (n/a where that run's log is gone)."""
     rows = [
-        "| task | from stage 1 | trunk | steps | validation % by step (20 episodes each) "
-        "| best % (95 % CI) @ step | train h |",
-        "|---|---|---|---|---|---|---|",
+        "| task | policy | from stage 1 | trunk | steps | validation % by step (20 episodes each) "
+        "| best % (95 % CI) @ step | train h, stage 2 + stage 1 |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for path, data in sorted(summaries.items()):
         if not (m := FROZEN_TRUNK_RUN.match(path)):
             continue
         for task, entries in data.items():
-            for r in entries.values():  # the stage trains GHCBC only
+            for policy, r in entries.items():
                 lo, hi = r["ci95_best"]
                 stage1 = m["run"].removeprefix(f"{task}_")
+                first = (r.get("first_stage") or {}).get("train_hours")
                 rows.append(
-                    f"| {task} | {stage1} | {m['trunk']} | {steps_cell(r)} | {curve_cell(r)} "
+                    f"| {task} | {policy} | {stage1} | {m['trunk']} | {steps_cell(r)} | {curve_cell(r)} "
                     f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
-                    f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} |"
+                    f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} + {_fmt(first, '.2f')} |"
                 )
     return "\n".join(rows) + "\n"
 

@@ -42,7 +42,7 @@ from experiments.reproduce.results import (
     wilson_interval,
     write_atomic,
 )
-from experiments.reproduce.seeds import attach_seeds
+from experiments.reproduce.seeds import attach_seeds, first_stage
 from experiments.reproduce.stats import plateaued, select_confirmed
 from experiments.reproduce.train import train_command
 
@@ -181,6 +181,8 @@ def stage_collect(a: Args) -> None:
             **model_facts(run_dir),
             "blind_floor": floors.get(task),
         }
+        if start := first_stage(run_dir):  # a second stage: what its first cost is part of its cost
+            meta["first_stage"] = start
         confirmed = evaluations(run_dir / "eval_confirm", VAL_SEED)
         chosen = select_confirmed(points, confirmed) if confirmed else None
         entry = summarise(

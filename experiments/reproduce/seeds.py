@@ -9,6 +9,8 @@ keeps its own test files, which are enough to rebuild its seed record.
 
 from __future__ import annotations
 
+import json
+import shlex
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -18,6 +20,7 @@ from experiments.reproduce.common import (
     REPO,
     TEST_SEED,
     Args,
+    launch_record,
     rel,
     train_log,
 )
@@ -37,6 +40,28 @@ def other_seed_runs(a: Args, task: str, pol: str) -> list[tuple[int, Path]]:
         if path.is_dir() and tail.isdigit():
             found.append((int(tail), path))
     return found
+
+
+def first_stage(run_dir: Path) -> dict[str, Any] | None:
+    """A second stage's first (the driver's --init-from, LeRobot's --policy.path in the command that
+    launched it): the checkpoint it started from, its step, and that run's training hours up to it,
+    None where that run's log is gone. None for a run trained from scratch."""
+    record = launch_record(run_dir)
+    if not record.exists():
+        return None
+    command = json.loads(record.read_text()).get("command") or ""
+    start = next(
+        (arg.split("=", 1)[1] for arg in shlex.split(command) if arg.startswith("--policy.path=")), None
+    )
+    if start is None:
+        return None
+    ckpt = Path(start) if Path(start).is_absolute() else REPO / start
+    if ckpt.parent.name.isdigit():  # <run>/checkpoints/<step>/pretrained_model
+        step, run = int(ckpt.parent.name), ckpt.parents[2]
+    else:  # a checkpoint outside a run tree (e.g. from the Hub): its training time is not ours to know
+        step, run = None, None
+    hours = train_hours([train_log(run)])[1].get(step) if run is not None else None
+    return {"checkpoint": rel(ckpt), "step": step, "train_hours": hours}
 
 
 def _result(point: EvalPoint | None) -> dict[str, Any] | None:
@@ -81,7 +106,8 @@ def default_seed_record(entry: dict[str, Any]) -> dict[str, Any]:
     test = _point((entry.get("test") or {}).get("best"))
     prior = _point((entry.get("test_latent_prior") or {}).get("best"))
     final = _point((entry.get("test") or {}).get("final"))
-    return _record(DEFAULT_TRAIN_SEED, step, test, prior, entry.get("train_hours"), final)
+    record = _record(DEFAULT_TRAIN_SEED, step, test, prior, entry.get("train_hours"), final)
+    return {**record, **({"first_stage": entry["first_stage"]} if entry.get("first_stage") else {})}
 
 
 def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path]], name: str, task: str):
@@ -117,7 +143,12 @@ def seed_record(a: Args, seed: int, run_dir: Path, copies: list[tuple[Path, Path
         hours,
         found.get("test_final"),
     )
-    return {**record, "curve": sorted(curve, key=lambda c: c["step"])}
+    start = first_stage(run_dir)
+    return {
+        **record,
+        **({"first_stage": start} if start else {}),
+        "curve": sorted(curve, key=lambda c: c["step"]),
+    }
 
 
 def history_effect(records: list[dict[str, Any]]) -> dict[str, Any] | None:

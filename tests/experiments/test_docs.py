@@ -231,14 +231,23 @@ def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_tra
             "basketball": {"ghcbc": entry([40.0, 35.0], 0.4)}
         },
         "results/frozen_trunk/push_button_a_b_trained_steps2400/summary.json": {
-            "push_button": {"ghcbc": entry([5.0, 10.0], 0.9)}
+            "push_button": {"ghcbc": entry([5.0, 10.0], 0.9), "row1": entry([15.0, 0.0], 0.5)}
         },
         "results/augmentation/basketball_none/summary.json": {"basketball": {"ghcbc": entry([0.0], 1.0)}},
     }
+    # The first stage's hours up to the checkpoint a stage started from, where its log was there.
+    summaries["results/frozen_trunk/basketball_none6000_frozen_steps2400/summary.json"]["basketball"][
+        "ghcbc"
+    ]["first_stage"] = {
+        "checkpoint": "outputs/x/checkpoints/006000/pretrained_model",
+        "step": 6000,
+        "train_hours": 1.25,
+    }
     rows = docs.frozen_trunk_table(summaries).splitlines()[2:]
     assert rows == [
-        "| basketball | none6000 | frozen | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 | 0.40 |",
-        "| push_button | a_b | trained | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 | 0.90 |",
+        "| basketball | ghcbc | none6000 | frozen | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 | 0.40 + 1.25 |",
+        "| push_button | ghcbc | a_b | trained | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 | 0.90 + n/a |",
+        "| push_button | row1 | a_b | trained | 2400 | 1200: 15, 2400: 0 | 15 (20–60) @1200 | 0.50 + n/a |",
     ]
 
 
@@ -256,17 +265,23 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
     ).splitlines()[2:]
     assert [r.split(" | ")[7] for r in rows] == ["8.3 min (2.00)", "16.7 min (1.00)"]
     assert [r.split(" | ")[2] for r in rows] == ["all", "all"]  # the whole CPU unless a share is recorded
-    emulated = docs.quickstart_table({"results/quickstart/run_x.json": {**report("2026-12-21", 1000), "cpu_share": 0.42}})
+    emulated = docs.quickstart_table(
+        {"results/quickstart/run_x.json": {**report("2026-12-21", 1000), "cpu_share": 0.42}}
+    )
     assert emulated.splitlines()[2].split(" | ")[2] == "42 % (emulated slower instance)"
     quick = {**report("2026-12-20T23:40", 300), "preset": "cpu_quick", "steps": 600}
     current = docs.quickstart_current_table({"results/quickstart/run_2026-12-20.json": report("2026-12-20T16:30", 1000),
                                              "results/quickstart/run_2026-12-20_2.json": quick}).splitlines()[2:]  # fmt: skip
-    assert len(current) == 1 and "`cpu_quick` | 600" in current[0]  # the README shows the default recipe's runs
+    assert (
+        len(current) == 1 and "`cpu_quick` | 600" in current[0]
+    )  # the README shows the default recipe's runs
     with pytest.raises(SystemExit, match=re.escape("run_x.json: a quickstart report with reused phases")):
         docs.quickstart_table({"results/quickstart/run_x.json": report("2026-12-20", 1000, record=-1)})
     # The committed reports only: each run's eval file beside it is not a report.
     sources = {str(p.relative_to(docs.REPO)) for p in docs.REPO.glob(docs.TABLES["quickstart"].source)}
-    assert sources and all(re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+|_share[\d.]+)?\.json", s) for s in sources)
+    assert sources and all(
+        re.fullmatch(r"results/quickstart/run_\d{4}-\d\d-\d\d(_\d+|_share[\d.]+)?\.json", s) for s in sources
+    )
 
 
 def test_seed_curves_put_each_training_seed_on_its_own_row_at_equal_steps() -> None:
@@ -277,7 +292,9 @@ def test_seed_curves_put_each_training_seed_on_its_own_row_at_equal_steps() -> N
             {"seed": 1001, "curve": [{"step": 3000, "pc_success": 5.0}, {"step": 4500, "pc_success": 10.0}]},
         ],
     }
-    rows = docs.seed_curves_table({"sort": {"ghcbc": entry, "act": {"curve": []}, "comparison": None}}).splitlines()
+    rows = docs.seed_curves_table(
+        {"sort": {"ghcbc": entry, "act": {"curve": []}, "comparison": None}}
+    ).splitlines()
     assert rows[0] == "| task | policy | training seed | 1500 | 3000 | 4500 |"
     assert rows[2:] == ["| sort | ghcbc | 1000 | 0 | 40 | – |", "| sort | ghcbc | 1001 | – | 5 | 10 |"]
 

@@ -111,6 +111,25 @@ def test_train_hours_sums_sessions_between_their_first_and_last_step_lines(tmp_p
     assert train_hours([tmp_path / "absent.log"]) == (None, {})
 
 
+def test_a_second_stage_knows_its_first_stage_and_what_it_cost(tmp_path: Path) -> None:
+    from experiments.reproduce.seeds import first_stage
+
+    stage1 = tmp_path / "stage1" / "basketball" / "ghcbc"
+    ckpt = stage1 / "checkpoints" / "000100" / "pretrained_model"
+    ckpt.mkdir(parents=True)
+    (stage1.parent / "ghcbc.train.log").write_text(LOG)
+    stage2 = tmp_path / "stage2" / "basketball" / "ghcbc"
+    stage2.mkdir(parents=True)
+    launch = stage2.parent / "ghcbc.train.json"
+    launch.write_text(json.dumps({"command": f"lerobot-train --policy.path={ckpt} --steps=1200"}))
+    start = first_stage(stage2)
+    assert start == {"checkpoint": common.rel(ckpt), "step": 100, "train_hours": pytest.approx(0.1, abs=1e-3)}
+    (stage1.parent / "ghcbc.train.log").unlink()  # the first stage's run is gone: its cost is unknown
+    assert first_stage(stage2)["train_hours"] is None
+    launch.write_text(json.dumps({"command": "lerobot-train --policy.type=ghcbc --steps=1200"}))
+    assert first_stage(stage2) is None  # trained from scratch
+
+
 def _eval(
     path: Path, n: int, k: int, failures: dict[str, int] | None = None, over_goal: int | None = None
 ) -> None:
