@@ -498,14 +498,26 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
             continue
         for task, entries in data.items():
             for policy, r in entries.items():
-                lo, hi = r["ci95_best"]
                 stage1 = m["run"].removeprefix(f"{task}_")
-                first = (r.get("first_stage") or {}).get("train_hours")
-                rows.append(
-                    f"| {task} | {policy} | {stage1} | {m['trunk']} | {steps_cell(r)} | {curve_cell(r)} "
-                    f"| {r['best']:.0f} ({lo:.0f}–{hi:.0f}) @{r['best_step']} "
-                    f"| {_fmt(r['curve'][-1].get('train_hours'), '.2f')} + {_fmt(first, '.2f')} |"
-                )
+                runs = [(policy, r, r["curve"][-1].get("train_hours"))]
+                for seed in r.get("per_seed", []):  # other training seeds: their records carry a curve
+                    if seed.get("curve"):
+                        runs.append((f"{policy} (seed {seed['seed']})", seed, seed.get("train_hours")))
+                for name, run, hours in runs:
+                    if run is r:  # the default seed: the driver's own selection
+                        best, (lo, hi), steps = (r["best"], r["best_step"]), r["ci95_best"], steps_cell(r)
+                    else:  # the seed record's step is chosen on its curve the same way
+                        point = next(p for p in run["curve"] if p["step"] == run["selected_step"])
+                        n = point["n_episodes"]
+                        best = (point["pc_success"], point["step"])
+                        lo, hi = res.wilson_interval(round(point["pc_success"] * n / 100), n)
+                        steps = str(run["curve"][-1]["step"])
+                    first = (run.get("first_stage") or {}).get("train_hours")
+                    rows.append(
+                        f"| {task} | {name} | {stage1} | {m['trunk']} | {steps} | {curve_cell(run)} "
+                        f"| {best[0]:.0f} ({lo:.0f}–{hi:.0f}) @{best[1]} "
+                        f"| {_fmt(hours, '.2f')} + {_fmt(first, '.2f')} |"
+                    )
     return "\n".join(rows) + "\n"
 
 

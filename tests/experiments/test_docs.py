@@ -243,9 +243,20 @@ def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_tra
         "step": 6000,
         "train_hours": 1.25,
     }
+    # Another training seed's record, with its own curve and selected step, gets a row of its own.
+    summaries["results/frozen_trunk/basketball_none6000_frozen_steps2400/summary.json"]["basketball"]["ghcbc"][
+        "per_seed"
+    ] = [
+        {"seed": 1000, "selected_step": 1200, "curve": None},
+        {"seed": 1001, "selected_step": 2400, "train_hours": 0.3, "first_stage": {"train_hours": 1.5},
+         "curve": [{"step": 1200, "pc_success": 5.0, "n_episodes": 20},
+                   {"step": 2400, "pc_success": 65.0, "n_episodes": 20}]},
+    ]  # fmt: skip
     rows = docs.frozen_trunk_table(summaries).splitlines()[2:]
     assert rows == [
         "| basketball | ghcbc | none6000 | frozen | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 | 0.40 + 1.25 |",
+        "| basketball | ghcbc (seed 1001) | none6000 | frozen | 2400 | 1200: 5, 2400: 65 | 65 (43–82) @2400 "
+        "| 0.30 + 1.50 |",
         "| push_button | ghcbc | a_b | trained | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 | 0.90 + n/a |",
         "| push_button | row1 | a_b | trained | 2400 | 1200: 15, 2400: 0 | 15 (20–60) @1200 | 0.50 + n/a |",
     ]
