@@ -208,6 +208,10 @@ def attach_seeds(
                 if kept := carried_seed(a, task, pol, old, before, entry):
                     records.append({**old, "carried_over": True})
                     copies += kept
+            known = {r["seed"]: r.get("first_stage") for r in before.get("per_seed", [])}
+            for r in records:
+                keep_known_cost(r.get("first_stage"), known.get(r["seed"]))
+            keep_known_cost(entry.get("first_stage"), before.get("first_stage"))
             entry["per_seed"] = records[:1] + sorted(records[1:], key=lambda r: r["seed"])
             tested = _tested(records)
             entry["pooled_test"] = {**pooled(tested), "n_seeds": len(tested)} if tested else None
@@ -216,6 +220,13 @@ def attach_seeds(
         if "ghcbc" in entries:
             entries["ghcbc"]["comparison"] = compare(entries)
     return copies
+
+
+def keep_known_cost(start: dict[str, Any] | None, before: dict[str, Any] | None) -> None:
+    """A first stage's hours are read from its run's log; once that run is gone (another session's
+    outputs/), keep the hours an earlier collect read for the same checkpoint, in place."""
+    if start and start["train_hours"] is None and before and before["checkpoint"] == start["checkpoint"]:
+        start["train_hours"] = before.get("train_hours")
 
 
 def carried_seed(

@@ -112,7 +112,7 @@ def test_train_hours_sums_sessions_between_their_first_and_last_step_lines(tmp_p
 
 
 def test_a_second_stage_knows_its_first_stage_and_what_it_cost(tmp_path: Path) -> None:
-    from experiments.reproduce.seeds import first_stage
+    from experiments.reproduce.seeds import first_stage, keep_known_cost
 
     stage1 = tmp_path / "stage1" / "basketball" / "ghcbc"
     ckpt = stage1 / "checkpoints" / "000100" / "pretrained_model"
@@ -125,7 +125,12 @@ def test_a_second_stage_knows_its_first_stage_and_what_it_cost(tmp_path: Path) -
     start = first_stage(stage2)
     assert start == {"checkpoint": common.rel(ckpt), "step": 100, "train_hours": pytest.approx(0.1, abs=1e-3)}
     (stage1.parent / "ghcbc.train.log").unlink()  # the first stage's run is gone: its cost is unknown
-    assert first_stage(stage2)["train_hours"] is None
+    gone = first_stage(stage2)
+    assert gone["train_hours"] is None
+    keep_known_cost(gone, {**start, "checkpoint": "elsewhere"})  # another first stage's cost is not its
+    assert gone["train_hours"] is None
+    keep_known_cost(gone, start)  # an earlier collect read it while the run was there: kept
+    assert gone == start
     launch.write_text(json.dumps({"command": "lerobot-train --policy.type=ghcbc --steps=1200"}))
     assert first_stage(stage2) is None  # trained from scratch
 
