@@ -521,6 +521,39 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def best_recipes_table(files: dict[str, Any]) -> str:
+    """Issue 33 item 3, each policy with its own best recipe against the other's on the same test
+    seeds (experiments/diagnostics/best_recipes.py, results/comparison/<task>_best_recipes.json): a
+    row per training seed both were tested with, then those seeds pooled with the per-seed
+    difference's t interval over seeds."""
+    rows = [
+        "| task | training seed | A @ step | B @ step | test % A / B (episodes) | discordant A only / B only "
+        "| p (McNemar) | A − B, points |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in sorted(files.items()):
+        (pa, pb), task = r["policies"], r["task"]
+        for s in r["per_seed"]:
+            (a, b), (da, db) = s["pc_success"], s["discordant"]
+            rows.append(
+                f"| {task} | {s['seed']} | {pa} @{s['steps'][0]} | {pb} @{s['steps'][1]} "
+                f"| {a:.0f} / {b:.0f} ({s['n_episodes']}) | {da} / {db} | {p_text(s['p_value'])} | {a - b:+.0f} |"
+            )
+        if pool := r.get("pooled"):
+            d = r["per_seed_difference"]
+            ci = (
+                f" (95 % CI {d['ci95'][0]:+.0f} to {d['ci95'][1]:+.0f})"
+                if "ci95" in d
+                else " (one seed: no interval)"
+            )
+            (a, b), (da, db) = pool["pc_success"], pool["discordant"]
+            rows.append(
+                f"| {task} | pooled, {d['n_seeds']} seed(s) | {pa} | {pb} | {a:.0f} / {b:.0f} ({pool['n_episodes']}) "
+                f"| {da} / {db} | {p_text(pool['p_value'])} | {d['mean']:+.0f}{ci} |"
+            )
+    return "\n".join(rows) + "\n"
+
+
 HISTORY_RUN = re.compile(r"results/history/(?P<run>[^/]+)/(?P<file>[^/]+)\.json$")
 
 
@@ -680,6 +713,7 @@ TABLES = {
         Table("seeds_basketball", "results/basketball_frozen_batch_norm/summary.json", seeds_table),
         Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
+        Table("best_recipes", "results/comparison/*_best_recipes.json", best_recipes_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

@@ -178,7 +178,8 @@ def _effect(pairs: list[Paired]) -> dict[str, Any]:
     }
 
 
-def _tested(records: list[dict[str, Any]]) -> list[EvalPoint]:
+def tested_points(records: list[dict[str, Any]]) -> list[EvalPoint]:
+    """The tested chosen checkpoints of `per_seed` records, as points to pool."""
     return [_point({**r["test"], "step": r["selected_step"]}) for r in records if r["test"]]
 
 
@@ -213,7 +214,7 @@ def attach_seeds(
                 keep_known_cost(r.get("first_stage"), known.get(r["seed"]))
             keep_known_cost(entry.get("first_stage"), before.get("first_stage"))
             entry["per_seed"] = records[:1] + sorted(records[1:], key=lambda r: r["seed"])
-            tested = _tested(records)
+            tested = tested_points(records)
             entry["pooled_test"] = {**pooled(tested), "n_seeds": len(tested)} if tested else None
             if pol == "ghcbc":
                 entry["history_effect"] = history_effect(records)

@@ -316,3 +316,64 @@ def test_condition_frames_sees_the_dimmer_scene_darker_and_the_checker_higher_in
     assert rows["dimmer"]["brightness_ratio"]["mean"] < 0.8
     assert rows["brighter"]["brightness_ratio"]["mean"] > 1.05
     assert rows["table_contrast"]["contrast_ratio"]["mean"] > 1.5
+
+
+def _summary(path: Path, policy: str, seeds: dict[int, list[str] | None]) -> Path:
+    """A collect-written summary of `policy` on basketball: a per_seed record per training seed,
+    tested (its outcomes on test seeds 200000..) or not (None)."""
+    records = []
+    for seed, outcomes in seeds.items():
+        test = None
+        if outcomes is not None:
+            n, pc = len(outcomes), 100 * outcomes.count("success") / len(outcomes)
+            _eval_info(path.parent / f"test_{seed}", outcomes)
+            info = path.parent / f"test_{seed}" / "eval_info.json"
+            info.write_text(
+                json.dumps({**json.loads(info.read_text()), "overall": {"pc_success": pc, "n_episodes": n}})
+            )
+            test = {
+                "pc_success": pc,
+                "n_episodes": n,
+                "eval_info": str(path.parent / f"test_{seed}" / "eval_info.json"),
+            }
+        records.append({"seed": seed, "selected_step": 1200, "test": test})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(
+        json.dumps({"basketball": {policy: {"command": f"lerobot-train {policy}", "per_seed": records}}})
+    )
+    return path
+
+
+def test_best_recipes_pairs_the_seeds_both_sides_tested(tmp_path: Path) -> None:
+    from experiments.diagnostics import best_recipes
+
+    s, f = "success", "no_grasp"
+    a = _summary(
+        tmp_path / "a" / "summary.json", "ghcbc", {1000: [s, s, f, f], 1001: [s, s, s, f], 1002: None}
+    )
+    b = _summary(
+        tmp_path / "b" / "summary.json", "row1", {1000: [s, s, s, s], 1001: [s, f, f, f], 1003: [s, s, s, s]}
+    )
+    out = tmp_path / "cmp.json"
+    best_recipes.main(["--task", "basketball", "--a", f"ghcbc={a}", "--b", f"row1={b}", "--output", str(out)])
+    report = json.loads(out.read_text())
+    assert report["tested_seeds"] == [[1000, 1001], [1000, 1001, 1003]]
+    assert [r["seed"] for r in report["per_seed"]] == [1000, 1001]  # 1002 untested, 1003 one-sided
+    assert [r["discordant"] for r in report["per_seed"]] == [[0, 2], [2, 0]]
+    assert report["pooled"]["pc_success"] == [62.5, 62.5] and report["pooled"]["discordant"] == [2, 2]
+    assert report["per_seed_difference"]["per_seed"] == [-50.0, 50.0]
+    assert report["per_seed_difference"]["same_sign"] is False
+    assert report["recipes"][1] == {"command": "lerobot-train row1"}
+    with pytest.raises(SystemExit, match="expected POLICY=SUMMARY"):
+        best_recipes.main(["--task", "basketball", "--a", str(a), "--b", f"row1={b}", "--output", str(out)])
+    with pytest.raises(SystemExit, match="no per_seed records of act"):
+        best_recipes.main(
+            ["--task", "basketball", "--a", f"act={a}", "--b", f"row1={b}", "--output", str(out)]
+        )
+    lone = _summary(tmp_path / "c" / "summary.json", "row1", {1005: [s]})
+    before = out.read_text()
+    with pytest.raises(SystemExit, match="no training seed is tested on both sides"):
+        best_recipes.main(
+            ["--task", "basketball", "--a", f"ghcbc={a}", "--b", f"row1={lone}", "--output", str(out)]
+        )
+    assert out.read_text() == before  # a refused comparison leaves the earlier file as it was

@@ -327,3 +327,32 @@ def test_seed_tests_table_shows_each_seeds_selected_and_final_test_and_skips_unt
         "| basketball | ghcbc | 1001 | 13500 | 69 (59–77), 100 | 64 | 7 / 2 | 0.180 | 15000: 51 |",
         "| basketball | row1 | 1000 | 7500 | 87 (79–92), 100 | – | – | – | – |",  # older records: no final
     ]
+
+
+def test_best_recipes_table_has_a_row_per_seed_both_tested_then_the_pooled_row() -> None:
+    seed = {"n_episodes": 100, "p_value": 0.5}
+    report = {
+        "task": "basketball",
+        "policies": ["ghcbc", "row1"],
+        "per_seed": [
+            {**seed, "seed": 1000, "steps": [1200, 7500], "pc_success": [63.0, 87.0], "discordant": [2, 26]},
+            {**seed, "seed": 1001, "steps": [1200, 13500], "pc_success": [80.0, 71.0], "discordant": [15, 6]},
+        ],
+        "pooled": {"pc_success": [71.5, 79.0], "n_episodes": 200, "discordant": [17, 32], "p_value": 0.04},
+        "per_seed_difference": {
+            "per_seed": [-24.0, 9.0],
+            "mean": -7.5,
+            "ci95": [-217.2, 202.2],
+            "n_seeds": 2,
+        },
+    }
+    rows = docs.best_recipes_table({"results/comparison/basketball_best_recipes.json": report}).splitlines()
+    assert (
+        rows[2] == "| basketball | 1000 | ghcbc @1200 | row1 @7500 | 63 / 87 (100) | 2 / 26 | 0.500 | -24 |"
+    )
+    assert rows[3].endswith("| 80 / 71 (100) | 15 / 6 | 0.500 | +9 |")
+    assert rows[4] == (
+        "| basketball | pooled, 2 seed(s) | ghcbc | row1 | 72 / 79 (200) | 17 / 32 | 0.040 | -8 (95 % CI -217 to +202) |"
+    )
+    one = {**report, "per_seed": report["per_seed"][:1], "per_seed_difference": {"mean": -24.0, "n_seeds": 1}}
+    assert docs.best_recipes_table({"x": one}).splitlines()[-1].endswith("| -24 (one seed: no interval) |")
