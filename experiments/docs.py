@@ -523,16 +523,17 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
 
 def best_recipes_table(files: dict[str, Any]) -> str:
     """Issue 33 item 3, each policy with its own best recipe against the other's on the same test
-    seeds (experiments/diagnostics/best_recipes.py, results/comparison/<task>_best_recipes.json): a
+    seeds (experiments/diagnostics/best_recipes.py, results/comparison/<task>_<pairing>.json): a
     row per training seed both were tested with, then those seeds pooled with the per-seed
     difference's t interval over seeds."""
     rows = [
-        "| task | training seed | A @ step | B @ step | test % A / B (episodes) | discordant A only / B only "
-        "| p (McNemar) | A − B, points |",
-        "|---|---|---|---|---|---|---|---|",
+        "| task | recipes (results/…): A; B | training seed | A @ step | B @ step | test % A / B (episodes) "
+        "| discordant A only / B only | p (McNemar) | A − B, points |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in sorted(files.items()):
         (pa, pb), task = r["policies"], r["task"]
+        task = f"{task} | {'; '.join(str(Path(f).parent.relative_to('results')) for f in r['summaries'])}"
         for s in r["per_seed"]:
             (a, b), (da, db) = s["pc_success"], s["discordant"]
             rows.append(
@@ -713,7 +714,7 @@ TABLES = {
         Table("seeds_basketball", "results/basketball_frozen_batch_norm/summary.json", seeds_table),
         Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
-        Table("best_recipes", "results/comparison/*_best_recipes.json", best_recipes_table),
+        Table("best_recipes", "results/comparison/*.json", best_recipes_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

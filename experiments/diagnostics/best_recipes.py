@@ -6,7 +6,7 @@ difference with its t interval over seeds, the test of a difference that survive
     python -m experiments.diagnostics.best_recipes --task basketball \\
         --a ghcbc=results/frozen_trunk/basketball_photometric_beta0_7500_frozen_steps1200/summary.json \\
         --b row1=results/basketball_frozen_batch_norm/summary.json \\
-        --output results/comparison/basketball_best_recipes.json
+        --output results/comparison/basketball_two_stage_vs_row1.json
 
 Each side is POLICY=SUMMARY, a summary.json the driver's collect wrote (its `per_seed` records);
 a seed tested for one side only is listed, not compared. One recipe for both policies would

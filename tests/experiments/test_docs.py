@@ -334,6 +334,10 @@ def test_best_recipes_table_has_a_row_per_seed_both_tested_then_the_pooled_row()
     report = {
         "task": "basketball",
         "policies": ["ghcbc", "row1"],
+        "summaries": [
+            "results/frozen_trunk/two_stage/summary.json",
+            "results/basketball_frozen_batch_norm/summary.json",
+        ],
         "per_seed": [
             {**seed, "seed": 1000, "steps": [1200, 7500], "pc_success": [63.0, 87.0], "discordant": [2, 26]},
             {**seed, "seed": 1001, "steps": [1200, 13500], "pc_success": [80.0, 71.0], "discordant": [15, 6]},
@@ -346,13 +350,15 @@ def test_best_recipes_table_has_a_row_per_seed_both_tested_then_the_pooled_row()
             "n_seeds": 2,
         },
     }
-    rows = docs.best_recipes_table({"results/comparison/basketball_best_recipes.json": report}).splitlines()
+    rows = docs.best_recipes_table({"results/comparison/basketball_two_stage_vs_row1.json": report}).splitlines()
+    recipes = "frozen_trunk/two_stage; basketball_frozen_batch_norm"
     assert (
-        rows[2] == "| basketball | 1000 | ghcbc @1200 | row1 @7500 | 63 / 87 (100) | 2 / 26 | 0.500 | -24 |"
+        rows[2]
+        == f"| basketball | {recipes} | 1000 | ghcbc @1200 | row1 @7500 | 63 / 87 (100) | 2 / 26 | 0.500 | -24 |"
     )
     assert rows[3].endswith("| 80 / 71 (100) | 15 / 6 | 0.500 | +9 |")
     assert rows[4] == (
-        "| basketball | pooled, 2 seed(s) | ghcbc | row1 | 72 / 79 (200) | 17 / 32 | 0.040 | -8 (95 % CI -217 to +202) |"
+        f"| basketball | {recipes} | pooled, 2 seed(s) | ghcbc | row1 | 72 / 79 (200) | 17 / 32 | 0.040 | -8 (95 % CI -217 to +202) |"
     )
     one = {**report, "per_seed": report["per_seed"][:1], "per_seed_difference": {"mean": -24.0, "n_seeds": 1}}
     assert docs.best_recipes_table({"x": one}).splitlines()[-1].endswith("| -24 (one seed: no interval) |")
