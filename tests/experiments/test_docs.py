@@ -350,7 +350,9 @@ def test_best_recipes_table_has_a_row_per_seed_both_tested_then_the_pooled_row()
             "n_seeds": 2,
         },
     }
-    rows = docs.best_recipes_table({"results/comparison/basketball_two_stage_vs_row1.json": report}).splitlines()
+    rows = docs.best_recipes_table(
+        {"results/comparison/basketball_two_stage_vs_row1.json": report}
+    ).splitlines()
     recipes = "frozen_trunk/two_stage; basketball_frozen_batch_norm"
     assert (
         rows[2]
