@@ -532,12 +532,15 @@ def best_recipes_table(files: dict[str, Any]) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in sorted(files.items()):
-        (pa, pb), task = r["policies"], r["task"]
-        task = f"{task} | {'; '.join(str(Path(f).parent.relative_to('results')) for f in r['summaries'])}"
+        (pa, pb), recipes = (
+            r["policies"],
+            "; ".join(str(Path(f).parent.relative_to("results")) for f in r["summaries"]),
+        )
+        lead = f"{r['task']} | {recipes}"  # the first two cells of each of its rows
         for s in r["per_seed"]:
             (a, b), (da, db) = s["pc_success"], s["discordant"]
             rows.append(
-                f"| {task} | {s['seed']} | {pa} @{s['steps'][0]} | {pb} @{s['steps'][1]} "
+                f"| {lead} | {s['seed']} | {pa} @{s['steps'][0]} | {pb} @{s['steps'][1]} "
                 f"| {a:.0f} / {b:.0f} ({s['n_episodes']}) | {da} / {db} | {p_text(s['p_value'])} | {a - b:+.0f} |"
             )
         if pool := r.get("pooled"):
@@ -549,7 +552,7 @@ def best_recipes_table(files: dict[str, Any]) -> str:
             )
             (a, b), (da, db) = pool["pc_success"], pool["discordant"]
             rows.append(
-                f"| {task} | pooled, {d['n_seeds']} seed(s) | {pa} | {pb} | {a:.0f} / {b:.0f} ({pool['n_episodes']}) "
+                f"| {lead} | pooled, {d['n_seeds']} seed(s) | {pa} | {pb} | {a:.0f} / {b:.0f} ({pool['n_episodes']}) "
                 f"| {da} / {db} | {p_text(pool['p_value'])} | {d['mean']:+.0f}{ci} |"
             )
     return "\n".join(rows) + "\n"
