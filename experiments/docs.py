@@ -558,6 +558,35 @@ def best_recipes_table(files: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
+def pairing_name(path: str, task: str, baseline: str) -> str:
+    """What a comparison file's name says of A's recipe: results/comparison/<task>_<name>_vs_<B>.json."""
+    stem = Path(path).stem.removeprefix(f"{task}_").removesuffix(f"_vs_{baseline}")
+    return stem.replace("_", " ")
+
+
+def seeds_headline_table(files: dict[str, Any]) -> str:
+    """The README's across-seeds result: one row per comparison file (best_recipes.py), each
+    policy's own recipe on the training seeds both were tested with, pooled, and the difference
+    per seed."""
+    rows = [
+        "| task | GHCBC's recipe | training seeds | GHCBC, pooled test | stronger baseline (its own recipe), pooled test "
+        "| GHCBC − baseline per seed, points | mean (95 % CI over seeds) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for path, r in sorted(files.items()):
+        pool, d = r.get("pooled"), r["per_seed_difference"]
+        if not pool:
+            continue
+        pb, ((a, b), (ca, cb)) = r["policies"][1], (pool["pc_success"], pool["ci95"])
+        ci = f" ({d['ci95'][0]:+.0f} to {d['ci95'][1]:+.0f})" if "ci95" in d else " (one seed)"
+        rows.append(
+            f"| {r['task']} | {r.get('label') or pairing_name(path, r['task'], pb)} | {d['n_seeds']} "
+            f"| {a:.0f} % ({ca[0]:.0f}–{ca[1]:.0f}), n = {pool['n_episodes']} | {pb} {b:.0f} % ({cb[0]:.0f}–{cb[1]:.0f}) "
+            f"| {' / '.join(f'{x:+.0f}' for x in d['per_seed'])} | {d['mean']:+.0f}{ci} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
 HISTORY_RUN = re.compile(r"results/history/(?P<run>[^/]+)/(?P<file>[^/]+)\.json$")
 
 
@@ -718,6 +747,7 @@ TABLES = {
         Table("history_information", "results/history/history_information_*.json", history_information_table),
         Table("augmentation", "results/augmentation/*/summary.json", augmentation_table),
         Table("best_recipes", "results/comparison/*.json", best_recipes_table),
+        Table("seeds_headline", "results/comparison/*.json", seeds_headline_table),
         *[Table(name, f"results/{name}/summary.json", res.markdown_table) for name in EXPERIMENTS],
     ]
 }

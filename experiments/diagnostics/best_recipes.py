@@ -6,7 +6,8 @@ difference with its t interval over seeds, the test of a difference that survive
     python -m experiments.diagnostics.best_recipes --task basketball \\
         --a ghcbc=results/frozen_trunk/basketball_photometric_beta0_7500_frozen_steps1200/summary.json \\
         --b row1=results/basketball_frozen_batch_norm/summary.json \\
-        --output results/comparison/basketball_two_stage_vs_row1.json
+        --output results/comparison/basketball_two_stage_vs_row1.json \\
+        --label "photometric β = 0 stage (7500 steps), then 1200 frozen-trunk steps"
 
 Each side is POLICY=SUMMARY, a summary.json the driver's collect wrote (its `per_seed` records);
 a seed tested for one side only is listed, not compared. One recipe for both policies would
@@ -110,8 +111,13 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--a", required=True, help="POLICY=SUMMARY: a policy and the summary.json of its recipe")
     p.add_argument("--b", required=True, help="POLICY=SUMMARY, the other side")
     p.add_argument("--output", type=Path, required=True, help="JSON file to write")
+    p.add_argument(
+        "--label", help="A's recipe in a few words, for the README's table (default: the file's name)"
+    )
     a = p.parse_args(argv)
     report = compare(a.task, side(a.a, a.task), side(a.b, a.task))
+    if a.label:
+        report["label"] = a.label
     if not report["per_seed"]:
         raise SystemExit(
             f"--a/--b: no training seed is tested on both sides (tested: {report['tested_seeds']}); "

@@ -364,6 +364,22 @@ def test_best_recipes_pairs_the_seeds_both_sides_tested(tmp_path: Path) -> None:
     assert report["per_seed_difference"]["per_seed"] == [-50.0, 50.0]
     assert report["per_seed_difference"]["same_sign"] is False
     assert report["recipes"][1] == {"command": "lerobot-train row1"}
+    assert "label" not in report  # the README's table then names the recipe by the file's name
+    best_recipes.main(
+        [
+            "--task",
+            "basketball",
+            "--a",
+            f"ghcbc={a}",
+            "--b",
+            f"row1={b}",
+            "--output",
+            str(out),
+            "--label",
+            "two stages",
+        ]
+    )
+    assert json.loads(out.read_text())["label"] == "two stages"
     with pytest.raises(SystemExit, match="expected POLICY=SUMMARY"):
         best_recipes.main(["--task", "basketball", "--a", str(a), "--b", f"row1={b}", "--output", str(out)])
     with pytest.raises(SystemExit, match="no per_seed records of act"):

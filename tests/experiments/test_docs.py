@@ -364,3 +364,35 @@ def test_best_recipes_table_has_a_row_per_seed_both_tested_then_the_pooled_row()
     )
     one = {**report, "per_seed": report["per_seed"][:1], "per_seed_difference": {"mean": -24.0, "n_seeds": 1}}
     assert docs.best_recipes_table({"x": one}).splitlines()[-1].endswith("| -24 (one seed: no interval) |")
+
+
+def test_seeds_headline_names_each_recipe_and_its_seeds_pooled_and_per_seed() -> None:
+    pooled = {"pc_success": [56.0, 79.0], "ci95": [[49.1, 62.7], [72.8, 84.1]], "n_episodes": 200}
+    report = {
+        "task": "basketball",
+        "policies": ["ghcbc", "row1"],
+        "pooled": pooled,
+        "per_seed_difference": {
+            "per_seed": [-24.0, -22.0],
+            "mean": -23.0,
+            "ci95": [-35.7, -10.3],
+            "n_seeds": 2,
+        },
+    }
+    files = {
+        "results/comparison/basketball_two_stage_vs_row1.json": report,
+        "results/comparison/basketball_z_vs_row1.json": {**report, "label": "15000 steps"},
+        "results/comparison/sort_none_vs_act.json": {**report, "pooled": None},  # nothing paired yet: no row
+    }
+    rows = docs.seeds_headline_table(files).splitlines()
+    assert len(rows) == 4
+    assert rows[2] == (
+        "| basketball | two stage | 2 | 56 % (49–63), n = 200 | row1 79 % (73–84) | -24 / -22 | -23 (-36 to -10) |"
+    )
+    assert rows[3].startswith("| basketball | 15000 steps | 2 |")
+    one = {**report, "per_seed_difference": {"per_seed": [-24.0], "mean": -24.0, "n_seeds": 1}}
+    assert (
+        docs.seeds_headline_table({"results/comparison/basketball_a_vs_row1.json": one})
+        .splitlines()[2]
+        .endswith("| -24 | -24 (one seed) |")
+    )
