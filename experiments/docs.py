@@ -574,9 +574,9 @@ def seeds_headline_table(files: dict[str, Any]) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for path, r in sorted(files.items()):
-        pool, d = r.get("pooled"), r["per_seed_difference"]
-        if not pool:
+        if not (pool := r.get("pooled")):  # no seed tested on both sides yet
             continue
+        d = r["per_seed_difference"]
         pb, ((a, b), (ca, cb)) = r["policies"][1], (pool["pc_success"], pool["ci95"])
         ci = f" ({d['ci95'][0]:+.0f} to {d['ci95'][1]:+.0f})" if "ci95" in d else " (one seed)"
         rows.append(

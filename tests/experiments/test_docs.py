@@ -382,7 +382,10 @@ def test_seeds_headline_names_each_recipe_and_its_seeds_pooled_and_per_seed() ->
     files = {
         "results/comparison/basketball_two_stage_vs_row1.json": report,
         "results/comparison/basketball_z_vs_row1.json": {**report, "label": "15000 steps"},
-        "results/comparison/sort_none_vs_act.json": {**report, "pooled": None},  # nothing paired yet: no row
+        "results/comparison/sort_none_vs_act.json": {
+            "task": "sort",
+            "policies": ["ghcbc", "act"],
+        },  # nothing paired: no row
     }
     rows = docs.seeds_headline_table(files).splitlines()
     assert len(rows) == 4
