@@ -511,10 +511,15 @@ def _installed(case: Bad, cwd: Path) -> tuple[int, str]:
     return proc.returncode, proc.stdout + proc.stderr
 
 
+def _slow(case: Bad) -> bool:
+    return case.installed or case.cli in ("lerobot-train", "lerobot-eval")
+
+
 @pytest.mark.parametrize(
     "name",
-    # the installed console scripts each start a Python and import LeRobot (~5-8 s): the slow tier
-    [pytest.param(n, marks=pytest.mark.slow) if CASES[n].installed else n for n in sorted(CASES)],
+    # the installed console scripts each start a Python and import LeRobot (~5-8 s), and LeRobot's
+    # train / eval entry points in process build a dataset, policy or env (~1-3 s): the slow tier
+    [pytest.param(n, marks=pytest.mark.slow) if _slow(CASES[n]) else n for n in sorted(CASES)],
 )
 def test_bad_input(name: str, workspace: Path, monkeypatch: pytest.MonkeyPatch, capsys) -> None:
     case = CASES[name]

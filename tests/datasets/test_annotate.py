@@ -32,6 +32,7 @@ def _columns(ds: LeRobotDataset) -> dict[str, np.ndarray]:
     return ds.hf_dataset.select_columns(ANNOTATIONS).with_format("numpy")[:]
 
 
+@pytest.mark.slow
 def test_annotate_matches_recorder(record_dataset, tmp_path, capsys):
     root, repo_id = record_dataset("sort")  # sort toggles the gripper twice per episode
     recorded = LeRobotDataset(repo_id, root=root)
@@ -114,6 +115,7 @@ LAYOUTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("layout", sorted(LAYOUTS))
 def test_annotate_other_layouts_with_only_root(layout, tmp_path, capsys):
     """`lerobot-ghcbc-annotate --root R` (the command the training error suggests) works, and the
@@ -150,6 +152,7 @@ def test_annotate_other_layouts_with_only_root(layout, tmp_path, capsys):
     config.validate_features()
 
 
+@pytest.mark.slow
 def test_missing_ee_pose_key_names_the_flag(tmp_path, capsys):
     make_foreign_dataset(tmp_path / "src", ee_pose=False)
     assert annotate.main(["--root", str(tmp_path / "src"), "--ee-pose-key", OBS_EE_POSE]) == 2
@@ -158,6 +161,7 @@ def test_missing_ee_pose_key_names_the_flag(tmp_path, capsys):
     assert not (tmp_path / "src_ghcbc").exists()
 
 
+@pytest.mark.slow
 def test_thresholds_are_recorded_and_checked_by_the_policy(tmp_path, capsys):
     """Other toggle thresholds segment the annotations, land in meta/ghcbc_annotations.json and in
     the printed flags; a policy with other thresholds is refused before training."""
@@ -198,12 +202,14 @@ def test_thresholds_are_recorded_and_checked_by_the_policy(tmp_path, capsys):
     assert "--gripper-open-threshold" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_recorder_records_its_thresholds(record_dataset):
     root, _ = record_dataset("push_button")
     info = read_annotation_info(root)
     assert (info["gripper_close_threshold"], info["gripper_open_threshold"]) == (0.6, 0.4)
 
 
+@pytest.mark.slow
 def test_a_dataset_of_the_earlier_layout_is_converted(tmp_path, capsys):
     """Annotations under the earlier `ghcbc.*` keys: training refuses them, naming the command that
     converts them; that command renames them, values, statistics and side files unchanged."""

@@ -50,6 +50,7 @@ def seeds_of(root: Path) -> list[int]:
     return json.loads((root / RECORDING_INFO).read_text())["seeds"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", TASKS)
 def test_reload_offline_with_declared_features(record_dataset, task):
     root, repo_id = record_dataset(task)
@@ -72,6 +73,7 @@ def test_reload_offline_with_declared_features(record_dataset, task):
     assert ds.fps == 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", TASKS)
 def test_stored_frames_are_the_rendered_successful_rollouts(record_dataset, task):
     root, repo_id = record_dataset(task)
@@ -89,6 +91,7 @@ def test_stored_frames_are_the_rendered_successful_rollouts(record_dataset, task
     env.close()
 
 
+@pytest.mark.slow
 def test_video_frames_match_png_within_codec_tolerance(record_dataset):
     png = LeRobotDataset(*reversed(record_dataset("push_button")), video_backend="pyav")
     root, repo_id = record_dataset("push_button", images="video")
@@ -120,6 +123,7 @@ def _tables(root: Path, pattern: str) -> dict[str, pa.Table]:
     }
 
 
+@pytest.mark.slow
 def test_same_seeds_give_byte_identical_data(record_dataset, tmp_path):
     root, _ = record_dataset("push_button")
     again = tmp_path / "again"
@@ -135,6 +139,7 @@ def test_same_seeds_give_byte_identical_data(record_dataset, tmp_path):
         assert (root / name).read_bytes() == (again / name).read_bytes(), name
 
 
+@pytest.mark.slow
 def test_history_delta_timestamps_pad_masks(record_dataset):
     root, repo_id = record_dataset("push_button")
     dt = 1 / 20
@@ -155,6 +160,7 @@ def test_history_delta_timestamps_pad_masks(record_dataset):
     torch.testing.assert_close(second[OBS_STATE][1], first[OBS_STATE][2])
 
 
+@pytest.mark.slow
 def test_joint_and_ee_datasets_share_trajectories_and_joint_replay_succeeds(record_dataset):
     ee_root, ee_repo = record_dataset("push_button", "ee_pose")
     j_root, j_repo = record_dataset("push_button", "joint")
@@ -176,6 +182,7 @@ def test_joint_and_ee_datasets_share_trajectories_and_joint_replay_succeeds(reco
     env.close()
 
 
+@pytest.mark.slow
 def test_overwrite_replaces_only_a_dataset(tmp_path, capsys):
     root = tmp_path / "ds"
     root.mkdir()
@@ -233,6 +240,7 @@ def test_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
     assert not (tmp_path / "ds").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("overwrite", [False, True])
 def test_interrupted_record_leaves_no_partial_dataset(tmp_path, monkeypatch, overwrite):
     root = tmp_path / "ds"
@@ -268,6 +276,7 @@ def test_interrupted_record_leaves_no_partial_dataset(tmp_path, monkeypatch, ove
     assert [p.name for p in tmp_path.iterdir()] == (["ds"] if overwrite else [])
 
 
+@pytest.mark.slow
 def test_carry_height_and_episode_length_shape_the_demos_and_their_provenance(tmp_path):
     """A higher sort carry is what the demos do, and the recording says so (and its step limit)."""
     for carry, expected in ((None, 0.2), (0.4, 0.4)):
@@ -292,6 +301,7 @@ def test_carry_height_and_episode_length_shape_the_demos_and_their_provenance(tm
         assert abs(z[closed].max() - expected) < 0.02  # the pinch point's height while holding the block
 
 
+@pytest.mark.slow
 def test_recording_videos_prints_no_ffmpeg_chatter(tmp_path, capfd):
     # FFmpeg writes straight to file descriptor 2, past Python's logging: capfd sees what a user sees.
     record(RecordConfig(task="push_button", root=tmp_path / "demos", num_episodes=3, progress=False))

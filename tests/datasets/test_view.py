@@ -1,10 +1,12 @@
 """`lerobot-ghcbc-view` writes the animation and the PNG strip of an episode."""
 
 import imageio.v3 as iio
+import pytest
 
 from lerobot_ghcbc.datasets import view
 
 
+@pytest.mark.slow
 def test_view_writes_gif_and_strip(record_dataset, tmp_path, capsys):
     root, repo_id = record_dataset("push_button")
     argv = ["--repo-id", repo_id, "--root", str(root), "--episode", "1", "--output-dir", str(tmp_path)]

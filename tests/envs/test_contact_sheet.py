@@ -7,6 +7,7 @@ pytest.importorskip("mujoco")
 from lerobot_ghcbc.envs import contact_sheet
 
 
+@pytest.mark.slow
 @pytest.mark.sim
 def test_contact_sheet_writes_one_png_and_never_replaces_it_unasked(tmp_path, capsys):
     out = tmp_path / "sheet.png"

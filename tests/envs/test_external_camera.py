@@ -73,6 +73,7 @@ def test_bad_cameras_are_one_line_naming_the_flag(value: str) -> None:
         SawyerEnv(cameras=value)
 
 
+@pytest.mark.slow
 def test_the_recorder_writes_one_video_per_camera(tmp_path: Path) -> None:
     root = tmp_path / "two_cameras"
     cfg = RecordConfig(

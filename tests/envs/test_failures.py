@@ -165,6 +165,7 @@ BASKETBALL_CASES: dict[str, Plan] = {
 CASES = {"sort": SORT_CASES, "push_button": PUSH_CASES, "basketball": BASKETBALL_CASES}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("task", "category"), [(task, category) for task, cases in CASES.items() for category in cases]
 )
@@ -189,6 +190,7 @@ def test_outcome_only_at_the_episode_end() -> None:
     assert infos[-1]["outcome"] == "no_press"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("task", "plan", "over_goal"),
     [

@@ -45,6 +45,7 @@ def test_bad_size_names_the_fields() -> None:
         SawyerEnvConfig(image_height=4)
 
 
+@pytest.mark.slow
 def test_recorder_writes_the_size_it_is_given(tmp_path: Path) -> None:
     from lerobot.datasets import LeRobotDataset
 

@@ -24,6 +24,7 @@ def test_mean_holds_short_demos_at_their_end_and_aligns_quaternion_signs() -> No
     np.testing.assert_allclose(joint[:, 4], 0.0)  # joint actions: a plain mean
 
 
+@pytest.mark.slow
 def test_command_writes_the_floor(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     pytest.importorskip("mujoco")
     from lerobot_ghcbc.datasets.record import main as record

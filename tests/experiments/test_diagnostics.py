@@ -159,6 +159,7 @@ def _checkpoint(run: Path, dataset, mu_bias: float, weight_std: float = 0.0) -> 
         processor.save_pretrained(model)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu_bias", [0.0, 2.0])
 def test_latent_usage_reports_the_kl_and_what_z_changes_in_the_chunk(tmp_path: Path, mu_bias: float) -> None:
     dataset = make_dataset(tmp_path / "dataset")
@@ -196,6 +197,7 @@ def test_latent_usage_sees_a_mu_that_reads_the_history_change_with_another_sampl
     assert row["action_change_shuffled"] > 1e-4 and row["l1_shuffled_history"] != row["l1_encoder_z"]
 
 
+@pytest.mark.slow
 def test_latent_usage_measures_only_the_checkpoints_its_output_lacks(tmp_path: Path) -> None:
     dataset = make_dataset(tmp_path / "dataset")
     run = tmp_path / "run"
@@ -264,6 +266,7 @@ def test_chunks_repeat_the_last_action_and_mark_it_as_padding():
     np.testing.assert_array_equal(real, [[True, True], [True, True], [True, False]])
 
 
+@pytest.mark.slow
 def test_fit_and_score_finds_the_input_that_carries_the_target():
     from experiments.diagnostics.history_information import fit_and_score
 
@@ -305,6 +308,7 @@ def test_each_input_set_adds_only_what_it_names():
     np.testing.assert_array_equal(inputs(demo, "current+history_length")[:, -1], np.minimum(np.arange(t), 20))
 
 
+@pytest.mark.slow
 def test_condition_frames_sees_the_dimmer_scene_darker_and_the_checker_higher_in_contrast(
     tmp_path: Path,
 ) -> None:

@@ -222,6 +222,7 @@ def _dirs(tmp_path: Path) -> tuple[Path, Path, Path, list[str]]:
     )
 
 
+@pytest.mark.slow
 def test_collect_writes_the_issue_12_schema_table_and_plot(tmp_path: Path) -> None:
     runs, _, results, paths = _dirs(tmp_path)
     g_run = _fake_run(
@@ -734,6 +735,7 @@ def test_collect_counts_training_seeds_the_history_and_the_stronger_baseline(tmp
         assert any((results / sub / "sort" / "ghcbc_seed1001").glob("*.json")), sub
 
 
+@pytest.mark.slow
 def test_collect_drops_a_gone_seed_only_when_forgotten_or_pooled_with_another_training(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:

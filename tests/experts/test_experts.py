@@ -40,6 +40,7 @@ def test_trajectory_respects_speed_cap_and_pauses():
 
 # Basketball seeds 100 and 103 once moved right_j2 by 0.17-0.19 rad in one step over the rim (elbow
 # singularity of a straight-down hand at the far reach); the expert now leans the hand outward there.
+@pytest.mark.slow
 @pytest.mark.parametrize("task", ["sort", "push_button", "basketball"])
 def test_expert_succeeds_smoothly(task):
     pytest.importorskip("mujoco")

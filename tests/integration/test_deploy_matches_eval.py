@@ -208,6 +208,7 @@ def deploy_actions(checkpoint: Path, observations: list[dict], task: str) -> tup
     return np.stack(actions), gripper_states
 
 
+@pytest.mark.slow
 def test_deploy_loop_matches_lerobot_eval_rollout(checkpoint: Path) -> None:
     import torch
     from lerobot.envs.utils import preprocess_observation

@@ -26,6 +26,7 @@ def run_script(name: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_scripts_parse_and_want_their_inputs(tmp_path):
     """`bash -n` is clean, and a missing required variable is one line naming it."""
     for script in ("quickstart.sh", "train_on_your_dataset.sh", "evaluate_hub_checkpoint.sh"):

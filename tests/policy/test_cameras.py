@@ -196,6 +196,7 @@ def test_the_feature_cache_holds_the_history_camera(two_camera_dataset):
     torch.testing.assert_close(policy.feature_cache.features[batch["index"]], wrist)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("latent", "mode"), [("hcbc_actions_images", "exact"), ("hcbc_actions_images", "cached")]
 )

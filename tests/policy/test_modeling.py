@@ -154,6 +154,7 @@ def test_forward_and_select_action_do_not_mutate_inputs(tiny_dataset):
                 assert torch.equal(value, now[key]), key
 
 
+@pytest.mark.slow
 def test_cached_history_equals_exact_history(tiny_dataset):
     exact_config = dataset_config(tiny_dataset, dropout=0.0)
     cached_config = dataset_config(tiny_dataset, dropout=0.0, history_vision_mode="cached")
@@ -201,6 +202,7 @@ def test_cached_history_masks_frames_not_in_the_cache(tiny_dataset):
     assert stats["feature_cache_hit_rate"] < 1.0
 
 
+@pytest.mark.slow
 def test_overfits_a_tiny_dataset(tiny_dataset):
     torch.manual_seed(0)
     config = dataset_config(
