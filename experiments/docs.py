@@ -249,13 +249,6 @@ def quickstart_table(reports: dict[str, Any]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def quickstart_current_table(reports: dict[str, Any]) -> str:
-    """The README's rows: the runs of the newest run's recipe (preset and steps), the quickstart's default."""
-    newest = max(reports.values(), key=lambda data: data["date"])
-    recipe = (newest.get("preset"), newest["steps"])
-    return quickstart_table({k: v for k, v in reports.items() if (v.get("preset"), v["steps"]) == recipe})
-
-
 def quickstart_attempts_table(data: dict[str, Any]) -> str:
     """The cheaper quickstart recipes tried (results/quickstart/attempts.json), each success read
     from the eval file it names."""
@@ -734,7 +727,6 @@ TABLES = {
         Table("frozen_trunk_cost", "results/frozen_trunk_cost.json", frozen_trunk_cost_table),
         Table("frozen_trunk", "results/frozen_trunk/*/summary.json", frozen_trunk_table),
         Table("quickstart", "results/quickstart/run_*-*-*[0-9].json", quickstart_table),
-        Table("quickstart_current", "results/quickstart/run_*-*-*[0-9].json", quickstart_current_table),
         Table("quickstart_attempts", "results/quickstart/attempts.json", quickstart_attempts_table),
         Table("test_times", "results/test_times.json", test_times_table),
         Table("eval_jobs", "results/eval_jobs.json", eval_jobs_table),

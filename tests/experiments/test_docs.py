@@ -280,12 +280,6 @@ def test_quickstart_table_has_one_row_per_measured_run_oldest_first_and_refuses_
         {"results/quickstart/run_x.json": {**report("2026-12-21", 1000), "cpu_share": 0.42}}
     )
     assert emulated.splitlines()[2].split(" | ")[2] == "42 % (emulated slower instance)"
-    quick = {**report("2026-12-20T23:40", 300), "preset": "cpu_quick", "steps": 600}
-    current = docs.quickstart_current_table({"results/quickstart/run_2026-12-20.json": report("2026-12-20T16:30", 1000),
-                                             "results/quickstart/run_2026-12-20_2.json": quick}).splitlines()[2:]  # fmt: skip
-    assert (
-        len(current) == 1 and "`cpu_quick` | 600" in current[0]
-    )  # the README shows the default recipe's runs
     with pytest.raises(SystemExit, match=re.escape("run_x.json: a quickstart report with reused phases")):
         docs.quickstart_table({"results/quickstart/run_x.json": report("2026-12-20", 1000, record=-1)})
     # The committed reports only: each run's eval file beside it is not a report.
