@@ -14,8 +14,10 @@ policy and processors. The actions must agree at every step: the two paths conve
 
 The latent is sampled at inference (the config's default); both loops start from the same torch seed,
 so the same draws are made in the same order. The checkpoint's action stats scale the gripper command
-so that the untrained policy toggles the gripper a few times in the episode; its gripper state after
-every step is compared as well. Both paths give bit-identical actions (the test allows 1e-5).
+and a narrow hysteresis band (0.52 / 0.48 instead of 0.6 / 0.4) make the untrained policy's noisy
+gripper command toggle the gripper several times in the episode (3 to 11 toggles over torch seeds
+0-13 on one CPU: the count does not hang on one CPU's rounding); its gripper state after every step
+is compared as well. Both paths give bit-identical actions (the test allows 1e-5).
 """
 
 from __future__ import annotations
@@ -33,6 +35,9 @@ pytestmark = pytest.mark.sim  # about 7 s on a CPU: not slow
 TASK = "push_button"
 SEED = 1000
 TORCH_SEED = 0
+# With the paper's 0.6 / 0.4 the command's drift after the first toggle decides whether a second one
+# comes (1 to 5 toggles over torch seeds, 1 on some CPUs); a narrow band is crossed by its noise.
+NARROW_BAND = {"gripper_close_threshold": 0.52, "gripper_open_threshold": 0.48}
 
 
 def _env_config():
@@ -49,8 +54,9 @@ def _stats() -> dict[str, dict[str, np.ndarray]]:
     ee = np.array([0.65, 0.1, 0.2, 0.08, -0.99, 0.0, 0.02, 0.3], np.float32)
     out = {key: {"mean": m, "std": np.full(8, 0.2, np.float32), "min": m - 1, "max": m + 1}
            for key, m in ((OBS_STATE, state), (OBS_EE_POSE, ee), (ACTION, ee + 0.01))}  # fmt: skip
-    # A wide gripper-command scale, so the untrained policy's command crosses the 0.6 / 0.4 thresholds
-    # several times in the episode: the toggles (history cleared, references moved) are compared too.
+    # A wide gripper-command scale centred near the untrained policy's command, so that it crosses the
+    # checkpoint's narrow band several times in the episode: the toggles (history cleared, references
+    # moved) are compared too.
     out[ACTION]["mean"][7], out[ACTION]["std"][7] = 2.5, 3.0
     out[OBS_WRIST_IMAGE] = {
         "mean": np.full((3, 1, 1), 0.45, np.float32),
@@ -73,7 +79,7 @@ def checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
     torch.manual_seed(0)
     feats = env_to_policy_features(_env_config())
     cfg = GHCBCConfig(
-        **PRESETS["tiny"], device="cpu", push_to_hub=False,
+        **PRESETS["tiny"], device="cpu", push_to_hub=False, **NARROW_BAND,
         output_features={k: f for k, f in feats.items() if f.type is FeatureType.ACTION},
         input_features={k: f for k, f in feats.items() if f.type is not FeatureType.ACTION},
     )  # fmt: skip
@@ -227,7 +233,7 @@ def test_deploy_loop_matches_lerobot_eval_rollout(checkpoint: Path) -> None:
     assert np.ptp(eval_actions, axis=0).max() > 1e-4
     toggles = int(np.count_nonzero(np.diff([0.0, *eval_gripper])))
     assert toggles >= 2, (
-        f"{toggles} gripper toggles in the episode: the test's action stats need a wider scale"
+        f"{toggles} gripper toggles in the episode: widen the test's action scale or narrow its band"
     )
     assert gripper == eval_gripper
     for t, (deployed, evaluated) in enumerate(zip(actions, eval_actions, strict=True)):
