@@ -38,7 +38,7 @@ COMMAND = "python -m experiments.docs"
 BLOCK = re.compile(r"<!-- generated:(?P<name>[\w.-]+)[^\n]*-->\n(?P<body>.*?)<!-- /generated -->", re.DOTALL)
 
 # The experiment folders whose summary.json holds one run each (results/<name>/).
-EXPERIMENTS = ("basketball_frozen_batch_norm", "sort_frozen_batch_norm", "sort_carry040")
+EXPERIMENTS = ("basketball_frozen_batch_norm", "sort_frozen_batch_norm", "sort_carry040", "sort_steps30000")
 
 
 def load(rel: str) -> Any:
