@@ -472,19 +472,20 @@ def augmentation_table(summaries: dict[str, Any]) -> str:
 
 
 FROZEN_TRUNK_RUN = re.compile(
-    r"results/frozen_trunk/(?P<run>[^/]+)_(?P<trunk>frozen|trained)_steps\d+/summary\.json$"
+    r"results/frozen_trunk/(?P<run>[^/]+)_(?P<trunk>frozen|trained)(?:_lr(?P<lr>[^_/]+))?_steps\d+/summary\.json$"
 )
 
 
 def frozen_trunk_table(summaries: dict[str, Any]) -> str:
     """Issue 33 item 1, one row per second stage of experiments/sweeps/frozen_trunk.sh: the stage-1
-    run it starts from, whether its trunk trains, its validation curve (steps counted from the
+    run it starts from, whether its trunk trains, its learning rate (a fresh cosine from the preset's
+    peak, or the sweep's constant LR), its validation curve (steps counted from the
     stage's own start), its best checkpoint with the Wilson interval and its training hours, its own
     and its first stage's up to the checkpoint it started from (n/a where that run's log is gone)."""
     rows = [
-        "| task | policy | from stage 1 | trunk | steps | validation % by step (20 episodes each) "
+        "| task | policy | from stage 1 | trunk | learning rate | steps | validation % by step (20 episodes each) "
         "| best % (95 % CI) @ step | train h, stage 2 + stage 1 |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for path, data in sorted(summaries.items()):
         if not (m := FROZEN_TRUNK_RUN.match(path)):
@@ -492,6 +493,7 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
         for task, entries in data.items():
             for policy, r in entries.items():
                 stage1 = m["run"].removeprefix(f"{task}_")
+                rate = f"constant {m['lr']}" if m["lr"] else "fresh cosine"
                 runs = [(policy, r, r["curve"][-1].get("train_hours"))]
                 for seed in r.get("per_seed", []):  # other training seeds: their records carry a curve
                     if seed.get("curve"):
@@ -507,7 +509,7 @@ def frozen_trunk_table(summaries: dict[str, Any]) -> str:
                         steps = str(run["curve"][-1]["step"])
                     first = (run.get("first_stage") or {}).get("train_hours")
                     rows.append(
-                        f"| {task} | {name} | {stage1} | {m['trunk']} | {steps} | {curve_cell(run)} "
+                        f"| {task} | {name} | {stage1} | {m['trunk']} | {rate} | {steps} | {curve_cell(run)} "
                         f"| {best[0]:.0f} ({lo:.0f}–{hi:.0f}) @{best[1]} "
                         f"| {_fmt(hours, '.2f')} + {_fmt(first, '.2f')} |"
                     )

@@ -12,6 +12,9 @@ the committed record backs the number. Writes both success rates, the discordant
 only one side solved) and the exact two-sided McNemar p-value (``experiments.reproduce.stats``).
 The driver's `collect` does this for the encoder's z against z = 0; this is for any other pair,
 e.g. GHCBC with z = mu (``--policy.latent_sample_at_inference=false``) against z = 0.
+``--count`` pairs on other outcomes than success, e.g. on sort every outcome that lifted the
+target block (``--count success,wrong_box,timeout,missed_box,dropped``): did one run learn the
+grasp where the other did not.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from pathlib import Path
 from experiments.reproduce.collect import copy_portable
 from experiments.reproduce.common import REPO, rel
 from experiments.reproduce.results import write_atomic
-from experiments.reproduce.stats import episode_successes, p_stored, paired
+from experiments.reproduce.stats import SUCCESS_ONLY, episode_successes, p_stored, paired
 
 
 def eval_file(spec: str, copy_to: Path | None, task: str, policy: str) -> tuple[str, Path]:
@@ -51,6 +54,21 @@ def eval_file(spec: str, copy_to: Path | None, task: str, policy: str) -> tuple[
     return label, src
 
 
+def counted_outcomes(spec: str, task: str) -> frozenset[str]:
+    """--count's outcomes, each one of the task's (success or a failure category)."""
+    if spec == "success":
+        return SUCCESS_ONLY
+    from lerobot_ghcbc.envs.outcomes import FAILURE_CATEGORIES, SUCCESS  # the library (torch): only here
+
+    known = (SUCCESS, *FAILURE_CATEGORIES.get(task, ()))
+    names = frozenset(n.strip() for n in spec.split(",") if n.strip())
+    if not names or not names <= set(known):
+        raise SystemExit(
+            f"--count {spec!r}: name outcomes of {task}, comma-separated, from {', '.join(known)}"
+        )
+    return names
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--a", required=True, help="LABEL=PATH: an eval_info folder or an eval file")
@@ -58,16 +76,24 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--task", default="basketball", help="for the copy's path")
     p.add_argument("--policy", default="ghcbc", help="for the copy's path")
     p.add_argument("--copy-to", type=Path, default=None, help="results folder for copies of output folders")
+    p.add_argument(
+        "--count",
+        default="success",
+        help="OUTCOME[,OUTCOME...]: the episode outcomes counted as a yes (default: success)",
+    )
     p.add_argument("--output", type=Path, required=True, help="JSON file to write")
     a = p.parse_args(argv)
+    counted = counted_outcomes(a.count, a.task)
     (la, fa), (lb, fb) = (eval_file(s, a.copy_to, a.task, a.policy) for s in (a.a, a.b))
-    t = paired(fa, fb)
+    t = paired(fa, fb, counted=counted)
     seeds = sorted(set(episode_successes(fa)) & set(episode_successes(fb)))
+    key = "pc_success" if counted == SUCCESS_ONLY else "pc_counted"
     report = {
         "date": dt.date.today().isoformat(),
         "seeds": f"{seeds[0]}..{seeds[-1]}",
-        "a": {"label": la, "eval_info": rel(fa), "pc_success": t.pc_a},
-        "b": {"label": lb, "eval_info": rel(fb), "pc_success": t.pc_b},
+        **({} if counted == SUCCESS_ONLY else {"counted": sorted(counted)}),
+        "a": {"label": la, "eval_info": rel(fa), key: t.pc_a},
+        "b": {"label": lb, "eval_info": rel(fb), key: t.pc_b},
         "n_episodes": t.n_episodes,
         "discordant": {f"{la}_only": t.only_a, f"{lb}_only": t.only_b},
         "p_value": p_stored(t.p_value),

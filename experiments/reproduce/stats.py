@@ -23,13 +23,22 @@ CONFIRM_TOP = 3  # checkpoints re-evaluated on more validation episodes before o
 CONFIRM_EPISODES = 50
 
 
-def episode_successes(eval_info: Path, first_seed: int | None = None) -> dict[int, bool]:
+SUCCESS_ONLY = frozenset({"success"})
+
+
+def episode_successes(
+    eval_info: Path, first_seed: int | None = None, counted: frozenset[str] = SUCCESS_ONLY
+) -> dict[int, bool]:
     """{seed: success} of one lerobot-eval run: from the env's per-episode outcomes stored in the
-    file (each with its seed), else from LeRobot's success flags, episode i on `first_seed + i`."""
+    file (each with its seed), else from LeRobot's success flags, episode i on `first_seed + i`.
+    `counted`: the outcomes that count as a yes (e.g. every outcome that lifted the target, to pair
+    two runs on the grasp); anything but success needs the stored outcomes."""
     info = json.loads(eval_info.read_text())
     episodes = (info.get("ghcbc_outcomes") or {}).get("episodes")
     if episodes:
-        return {int(e["seed"]): e["outcome"] == "success" for e in episodes}
+        return {int(e["seed"]): e["outcome"] in counted for e in episodes}
+    if counted != SUCCESS_ONLY:
+        raise ValueError(f"{eval_info} has no per-episode outcomes: only success can be counted from it")
     flags = [bool(v) for t in info.get("per_task", []) for v in t.get("metrics", {}).get("successes", [])]
     if not flags or first_seed is None:
         raise ValueError(
@@ -69,10 +78,11 @@ class Paired:
         return mcnemar_exact(self.only_a, self.only_b)
 
 
-def paired(a: Path, b: Path, first_seed: int | None = None) -> Paired:
+def paired(a: Path, b: Path, first_seed: int | None = None, counted: frozenset[str] = SUCCESS_ONLY) -> Paired:
     """McNemar's table of two evaluations on the same seeds (the seeds both ran); `first_seed`:
-    lerobot-eval's --seed, for files without per-episode outcomes."""
-    sa, sb = episode_successes(a, first_seed), episode_successes(b, first_seed)
+    lerobot-eval's --seed, for files without per-episode outcomes; `counted` as in
+    `episode_successes`."""
+    sa, sb = episode_successes(a, first_seed, counted), episode_successes(b, first_seed, counted)
     seeds = sorted(set(sa) & set(sb))
     if not seeds:
         raise ValueError(f"{a} and {b} share no episode seed: they cannot be paired")

@@ -9,7 +9,11 @@
 #       bash experiments/sweeps/frozen_trunk.sh
 # FREEZE=false continues FROM the same way with the trunk training (the control at equal steps).
 # POLICY (default ghcbc) is FROM's policy, e.g. POLICY=row1 for the same two stages on a baseline.
-# SEEDS, EVAL_JOBS and EVAL_STEPS as in augmentation.sh. Every stage resumes or skips what exists.
+# LR=<rate> trains the stage at that constant learning rate (trunk and transformer alike) instead of
+# a fresh cosine from the preset's peak, in directories of its own (..._<arm>_lr<rate>_steps<N>):
+# with FREEZE=false, whether the rate rather than the pass count gates what a run learns.
+# SEEDS, EVAL_JOBS and EVAL_STEPS as in augmentation.sh; SAVE_FREQ (default STEPS / 10) the checkpoint
+# schedule. Every stage resumes or skips what exists.
 # Once a recipe is chosen on validation, CHOSEN=1 STAGES="test collect empty" tests it: the checkpoint
 # chosen on validation on the test seeds (100 episodes, seeds 200000..), then with an empty history
 # (experiments/sweeps/empty_history.sh, the control at beta = 0; no z = 0 test). Without CHOSEN=1
@@ -34,6 +38,12 @@ case "$FREEZE" in
   false) ARM=trained ;;
   *) echo "frozen_trunk.sh: FREEZE=$FREEZE is not true or false; set FREEZE=true (the frozen stage) or false (its control)" >&2; exit 2 ;;
 esac
+LR="${LR:-}"
+if [ -n "$LR" ]; then
+  [[ "$LR" =~ ^[0-9]+(\.[0-9]+)?(e-?[0-9]+)?$ ]] || {
+    echo "frozen_trunk.sh: LR=$LR is not a learning rate; set e.g. LR=2e-5 (a constant rate) or leave it unset (a fresh cosine from the preset's peak)" >&2; exit 2; }
+  ARM="${ARM}_lr$LR"
+fi
 DIR="frozen_trunk/${TASK}_${TAG}_${ARM}_steps$STEPS"
 export MUJOCO_GL="${MUJOCO_GL:-egl}" HF_HUB_OFFLINE=1 WANDB_MODE=disabled TQDM_DELAY="${TQDM_DELAY:-30}"
 PY="${PYTHON:-.venv/bin/python}"
@@ -41,6 +51,9 @@ RUN=(--tasks "$TASK" --policies "$POLICY" --steps "$STEPS" --train-seeds $SEEDS 
      --confirm-episodes 0 --runs-dir "outputs/$DIR" --results-dir "results/$DIR"
      --init-from "$FROM" --policy-flag "freeze_backbone=$FREEZE")
 [ -z "${EVAL_STEPS:-}" ] || RUN+=(--eval-steps $EVAL_STEPS)
+[ -z "${SAVE_FREQ:-}" ] || RUN+=(--save-freq "$SAVE_FREQ")
+[ -z "$LR" ] || RUN+=(--policy-flag "optimizer_lr=$LR" --policy-flag "optimizer_lr_backbone=$LR"
+                    --policy-flag scheduler=constant)
 # Refused before anything runs: the test seeds only for a chosen recipe, the history only for GHCBC.
 for stage in $STAGES; do
   case "$stage" in

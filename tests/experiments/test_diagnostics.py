@@ -247,6 +247,26 @@ def test_paired_test_counts_discordant_episodes_and_commits_its_records(tmp_path
         )
 
 
+def test_paired_test_can_count_other_outcomes_than_success(tmp_path: Path) -> None:
+    low, high = tmp_path / "low" / "003000", tmp_path / "high" / "003000"
+    _eval_info(low, ["timeout", "success", "dropped", "no_grasp"], first_seed=100_000)
+    _eval_info(high, ["no_grasp", "success", "no_grasp", "grasped_distractor"], first_seed=100_000)
+    out = tmp_path / "paired.json"
+    lifted = "success,wrong_box,timeout,missed_box,dropped"
+    paired_test.main([
+        "--a", f"low={low}", "--b", f"high={high}", "--task", "sort", "--count", lifted,
+        "--copy-to", str(tmp_path / "results"), "--output", str(out),
+    ])  # fmt: skip
+    report = json.loads(out.read_text())
+    # Success alone would be 25 % each and no discordant pair; the lift separates them.
+    assert (report["a"]["pc_counted"], report["b"]["pc_counted"]) == (75.0, 25.0)
+    assert report["discordant"] == {"low_only": 2, "high_only": 0}
+    assert report["counted"] == sorted(lifted.split(","))
+    with pytest.raises(SystemExit, match="--count 'succes'"):
+        paired_test.main(["--a", f"l={low}", "--b", f"h={high}", "--task", "sort", "--count", "succes",
+                          "--output", str(out)])  # fmt: skip
+
+
 def test_history_window_holds_the_past_actions_of_the_segment_only():
     from experiments.diagnostics.history_information import history_window
 

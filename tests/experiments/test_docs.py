@@ -233,6 +233,9 @@ def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_tra
         "results/frozen_trunk/push_button_a_b_trained_steps2400/summary.json": {
             "push_button": {"ghcbc": entry([5.0, 10.0], 0.9), "row1": entry([15.0, 0.0], 0.5)}
         },
+        "results/frozen_trunk/sort_c12000_trained_lr2e-5_steps2400/summary.json": {
+            "sort": {"ghcbc": entry([10.0, 20.0], 0.6)}
+        },
         "results/augmentation/basketball_none/summary.json": {"basketball": {"ghcbc": entry([0.0], 1.0)}},
     }
     # The first stage's hours up to the checkpoint a stage started from, where its log was there.
@@ -254,11 +257,17 @@ def test_frozen_trunk_table_names_each_stage_its_start_and_whether_its_trunk_tra
     ]  # fmt: skip
     rows = docs.frozen_trunk_table(summaries).splitlines()[2:]
     assert rows == [
-        "| basketball | ghcbc | none6000 | frozen | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 | 0.40 + 1.25 |",
-        "| basketball | ghcbc (seed 1001) | none6000 | frozen | 2400 | 1200: 5, 2400: 65 | 65 (43–82) @2400 "
-        "| 0.30 + 1.50 |",
-        "| push_button | ghcbc | a_b | trained | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 | 0.90 + n/a |",
-        "| push_button | row1 | a_b | trained | 2400 | 1200: 15, 2400: 0 | 15 (20–60) @1200 | 0.50 + n/a |",
+        "| basketball | ghcbc | none6000 | frozen | fresh cosine | 2400 | 1200: 40, 2400: 35 | 40 (20–60) @1200 "
+        "| 0.40 + 1.25 |",
+        "| basketball | ghcbc (seed 1001) | none6000 | frozen | fresh cosine | 2400 | 1200: 5, 2400: 65 "
+        "| 65 (43–82) @2400 | 0.30 + 1.50 |",
+        "| push_button | ghcbc | a_b | trained | fresh cosine | 2400 | 1200: 5, 2400: 10 | 10 (20–60) @2400 "
+        "| 0.90 + n/a |",
+        "| push_button | row1 | a_b | trained | fresh cosine | 2400 | 1200: 15, 2400: 0 | 15 (20–60) @1200 "
+        "| 0.50 + n/a |",
+        # A constant-rate stage (frozen_trunk.sh's LR) names its rate; its first stage's run is c12000.
+        "| sort | ghcbc | c12000 | trained | constant 2e-5 | 2400 | 1200: 10, 2400: 20 | 20 (20–60) @2400 "
+        "| 0.60 + n/a |",
     ]
 
 

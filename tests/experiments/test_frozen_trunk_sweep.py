@@ -72,6 +72,33 @@ def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, 
     assert call[call.index("--runs-dir") + 1] == "outputs/frozen_trunk/basketball_none6000_trained_steps6000"
 
 
+def test_a_constant_rate_trains_in_directories_of_its_own(tmp_path: Path, checkpoint: Path) -> None:
+    done, calls = run_sweep(
+        "frozen_trunk.sh",
+        tmp_path,
+        FROM=str(checkpoint),
+        TAG="cosine30000_12000",
+        FREEZE="false",
+        LR="2e-5",
+        SAVE_FREQ="1500",
+        STAGES="train",
+    )
+    assert done.returncode == 0, done.stderr
+    (call,) = calls
+    assert call[call.index("--save-freq") + 1] == "1500"
+    flags = [call[i + 1] for i, arg in enumerate(call) if arg == "--policy-flag"]
+    assert flags == [
+        "freeze_backbone=false",
+        "optimizer_lr=2e-5",
+        "optimizer_lr_backbone=2e-5",
+        "scheduler=constant",
+    ]
+    assert (
+        call[call.index("--runs-dir") + 1]
+        == "outputs/frozen_trunk/basketball_cosine30000_12000_trained_lr2e-5_steps6000"
+    )
+
+
 @pytest.mark.parametrize(
     "env, message",
     [
@@ -79,6 +106,7 @@ def test_the_control_trains_the_trunk_in_directories_of_its_own(tmp_path: Path, 
         ({"FROM": "/nowhere", "TAG": "x"}, "FROM=/nowhere is not a GHCBC checkpoint"),
         ({"TAG": "a b"}, "TAG=a b must name the stage-1 run"),
         ({"TAG": "x", "FREEZE": "yes"}, "FREEZE=yes is not true or false"),
+        ({"TAG": "x", "LR": "fast"}, "LR=fast is not a learning rate"),
         ({"TAG": "x", "STAGES": "test"}, "STAGES=test reaches the test seeds"),
         ({"TAG": "x", "STAGES": "train test", "CHOSEN": "yes"}, "set CHOSEN=1 only for the recipe chosen"),
         ({"TAG": "x", "STAGES": "test empty", "CHOSEN": "1", "POLICY": "row1"}, "not POLICY=row1"),
